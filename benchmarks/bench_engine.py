@@ -187,7 +187,7 @@ def main() -> None:
     )
     w = 2 * np.pi * FREQ
     t_check, _ = best_of(
-        lambda: [e.modal_ready() and e.residual(w, "modal") for e in engines], a.repeat
+        lambda: [e.modal_ready() and e.check(w, "modal") for e in engines], a.repeat
     )
     t_kernel_total, _ = best_of(
         lambda: [output_psd(lin, S, FREQ) for lin, S in zip(lins2, S_all, strict=True)], a.repeat

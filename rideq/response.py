@@ -111,19 +111,28 @@ Modal superposition loses about cond(V)·ε of relative accuracy; above this
 limit (near-defective systems, e.g. close to a hunting bifurcation) the engine
 falls back to the direct solve."""
 
-RESIDUAL_LIMIT = 1e-6
-"""Largest accepted relative residual ‖Z X − F‖ / ‖F‖ of a solve on its sampled lines.
+FORWARD_ERROR_LIMIT = 1e-6
+"""The accuracy promised for every result flagged ``accurate`` [-].
 
-Every result of :func:`output_psd` is checked on a sample of lines (evenly
-spread, plus the line nearest each mode): a modal result above
-:data:`MODAL_RESIDUAL_LIMIT` falls back to the direct solve; a result above this
-limit is returned as NaN with ``accurate = False``."""
+A bound on the error of each output PSD, relative to that output's largest PSD on the
+checked lines: |G_computed − G_exact| ≤ FORWARD_ERROR_LIMIT · max G on each sampled
+line (up to 16 spread over the grid plus the line nearest each mode in the band, where
+the response peaks).  The bound is a posteriori and rigorous to first order in the
+rounding unit ε, whatever the BLAS kernel: the componentwise (Skeel) bound
+|ΔX| ≤ |Z⁻¹|(|r| + γ(|K||X| + ω|C||X| + ω²|M||X| + |F|)) of the solution error from
+the residual r = F − Z X (Higham, *Accuracy and Stability of Numerical Algorithms*,
+2nd ed., 2002, §7.2 and §12.1), |Z⁻¹| formed from the row- and column-equilibrated Z
+with its own inversion error added, carried to the outputs and to the PSD.  A result
+whose bound exceeds the limit is NaN with ``accurate = False``."""
 
-MODAL_RESIDUAL_LIMIT = 1e-10
-"""Largest relative residual accepted from the modal path before the direct solve is
-used instead.  Stricter than :data:`RESIDUAL_LIMIT`: the error of the result can be
-cond(Z) times its residual, and the shipped vehicles' modal residuals are below
-1e-11."""
+MODAL_ERROR_LIMIT = 1e-8
+"""Largest bound (as :data:`FORWARD_ERROR_LIMIT`) accepted from the modal path before
+the direct solve is used instead: 100× inside the promise, the margin for the lines
+between the checked ones."""
+
+_CERTIFY_LIMIT = 1e-3
+"""Largest n·κ∞(Z_equilibrated)·ε for which the first-order bound is trusted; beyond it
+the line cannot be certified and the bound is infinite."""
 
 _BLOCK_LINES = 512  # lines per frequency block: the working arrays stay in cache
 
@@ -362,31 +371,105 @@ class _Engine:
             Yb = X if dofs else self.D[np.ix_(ps, idx)] @ X  # (f, p_b, K_b)
             Y[np.ix_(ks, ps)] += Yb.transpose(2, 1, 0)
 
-    def residual(self, w: np.ndarray, method: str) -> float:
-        """Largest ‖Z X − F‖ / ‖F‖ over types on sampled lines of ``w`` [-].
-
-        X is computed by ``method`` with every DOF as an output; the lines are
-        up to 16 spread over the grid plus the line nearest each mode.
-        """
-        lin = self.lin
+    def sample_lines(self, w: np.ndarray) -> np.ndarray:
+        """Indices of the checked lines: up to 16 spread over ``w`` plus the line nearest
+        each mode in the band (where the response peaks)."""
         nf = w.size
         pick = set(np.linspace(0, nf - 1, min(nf, 16)).round().astype(int).tolist())
         wm = np.abs(self.eigenvalues.imag)
         wm = wm[(wm >= w[0]) & (wm <= w[-1])]
         pick.update(np.clip(np.searchsorted(w, wm), 0, nf - 1).tolist())
-        ws = w[np.array(sorted(pick))]
+        return np.array(sorted(pick))
+
+    def check(
+        self, w: np.ndarray, method: str, S: Sequence[np.ndarray] | None = None, order: int = 0
+    ) -> tuple[float, float]:
+        """(residual, error bound) of ``method`` on the checked lines of ``w``.
+
+        residual : largest ‖Z X − F‖/‖F‖ over types and lines [-]
+        error bound : largest first-order bound on |ΔG_p| / max G_p over outputs p and
+            lines, G_p = Σ_k |(iω)^d Y_kp|² S_k the output PSD with the input PSDs ``S``
+            (unit inputs without); see :data:`FORWARD_ERROR_LIMIT` [-]
+        """
+        ix = self.sample_lines(w)
+        ws = w[ix]
         X = self.responses(ws, method, dofs=True)  # (K, n, s)
+        Y = self.responses(ws, method).copy()  # (K, p, s), as the PSD path computes them
         P = np.exp(-1j * np.outer(self.tau, ws))
         F = self.bk @ P + 1j * ws * (self.bc @ P)  # (K, n, s)
-        # Z X = K X + iω C X − ω² M X, without forming Z per line
-        r = lin.K @ X + (1j * ws) * (lin.C @ X) - (ws**2) * (lin.M @ X) - F  # (K, n, s)
-        fn = np.linalg.norm(F, axis=1)
-        ok = fn > 0
-        if not ok.any():
-            return 0.0
-        with np.errstate(invalid="ignore", over="ignore"):
-            rel = np.linalg.norm(r, axis=1)[ok] / fn[ok]
-        return float(np.max(rel)) if np.all(np.isfinite(rel)) else np.inf
+        if not (np.isfinite(X).all() and np.isfinite(Y).all()):
+            return np.inf, np.inf
+        with np.errstate(all="ignore"):  # overflow and 0·inf mean "no bound": inf below
+            return self._bound(ix, X, Y, F, ws, S, order)
+
+    def _bound(self, ix, X, Y, F, ws, S, order) -> tuple[float, float]:
+        res, dX = self._solution_bound(X, F, ws)
+        aD = np.abs(self.D)
+        eps = np.finfo(float).eps
+        n = self.lin.n
+        # output error: the solution error carried by |D|, the rounding of D X, and the
+        # difference between D X and the outputs as the PSD path forms them
+        DX = self.D @ X
+        dY = aD @ dX + (n + 2) * eps * (aD @ np.abs(X)) + np.abs(Y - DX)
+        Sk = np.ones((len(self.kinds), ws.size)) if S is None else np.stack([s[ix] for s in S])
+        wt = Sk * ws ** (2 * order)  # (K, s)
+        aY = np.abs(Y)
+        G = np.einsum("kps,ks->ps", aY**2, wt)
+        dG = np.einsum("kps,ks->ps", 2 * aY * dY + dY**2, wt)
+        dG[np.isnan(dG)] = np.inf  # an uncertified line (0 · inf): no bound
+        worst, peak = dG.max(axis=1, initial=0.0), G.max(axis=1, initial=0.0)
+        rel = np.where(worst > 0, worst / peak, 0.0)
+        return res, (float(np.max(rel)) if rel.size and not np.isnan(rel).any() else np.inf)
+
+    def _solution_bound(self, X, F, ws) -> tuple[float, np.ndarray]:
+        """(relative residual, componentwise bound on |X − X_exact|) per decoupled block.
+
+        Skeel's bound |ΔX| ≤ |Z⁻¹|(|r̂| + γ a), a = |K||X| + ω|C||X| + ω²|M||X| + |F|
+        the magnitude of the terms of the computed residual r̂ (γ covers its rounding);
+        |Z⁻¹| = D_c |Ẑ_s⁻¹| D_r from the equilibrated Ẑ_s = D_r Z D_c, plus the normwise
+        error n κ∞ ε ‖Ẑ_s⁻¹‖ of that inverse on every element.  A line whose
+        n κ∞(Ẑ_s) ε exceeds :data:`_CERTIFY_LIMIT` gets an infinite bound.
+        """
+        lin, eps = self.lin, np.finfo(float).eps
+        dX = np.zeros(X.shape)
+        res = 0.0
+        for idx, _lam, _V, _W, _ks, _ps in self.blocks:
+            sub = np.ix_(idx, idx)
+            Mb, Cb, Kb = lin.M[sub], lin.C[sub], lin.K[sub]
+            Xb, Fb = X[:, idx, :], F[:, idx, :]
+            iw = 1j * ws
+            r = Kb @ Xb + iw * (Cb @ Xb) - ws**2 * (Mb @ Xb) - Fb  # (K, nb, s)
+            aX = np.abs(Xb)
+            a = np.abs(Kb) @ aX + ws * (np.abs(Cb) @ aX) + ws**2 * (np.abs(Mb) @ aX) + np.abs(Fb)
+            fn = np.linalg.norm(Fb, axis=1)
+            rel = np.where(fn > 0, np.linalg.norm(r, axis=1) / fn, 0.0)
+            res = max(res, float(np.max(rel)) if np.all(np.isfinite(rel)) else np.inf)
+            nb = idx.size
+            Z = Kb[None] + iw[:, None, None] * Cb[None] - (ws**2)[:, None, None] * Mb[None]
+            dr = 1.0 / np.abs(Z).max(axis=2)  # (s, nb) row scales
+            Zr = Z * dr[:, :, None]
+            dc = 1.0 / np.abs(Zr).max(axis=1)  # (s, nb) column scales
+            Zs = Zr * dc[:, None, :]
+            ok = np.isfinite(Zs).all(axis=(1, 2))
+            Zi = np.full(Zs.shape, np.inf + 0j)
+            try:
+                Zi[ok] = np.linalg.inv(Zs[ok])
+            except np.linalg.LinAlgError:
+                ok[:] = False
+            aZi = np.abs(Zi)
+            ni = aZi.sum(axis=2).max(axis=1)  # ‖Ẑ_s⁻¹‖∞ (s,)
+            kappa = np.abs(Zs).sum(axis=2).max(axis=1) * ni
+            certified = ok & np.isfinite(kappa) & (nb * kappa * eps <= _CERTIFY_LIMIT)
+            gamma = 4 * (nb + 4) * eps
+            u = (np.abs(r) + gamma * a).transpose(2, 1, 0) * dr[:, :, None]  # (s, nb, K)
+            err = np.matmul(aZi, u) + (2 * nb * kappa * eps * ni)[:, None, None] * u.sum(
+                axis=1, keepdims=True
+            )
+            err = err * dc[:, :, None]
+            err[~certified] = np.inf
+            err[~np.isfinite(err)] = np.inf
+            dX[:, idx, :] = err.transpose(2, 1, 0)
+        return res, dX
 
 
 def _resolvent(lam: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -497,12 +580,15 @@ class PSDResult:
     psd : (p, nf) one-sided output PSD, NaN if not ``stable`` or not ``accurate``
     eigenvalues : (2n,) eigenvalues of the system [rad/s]
     stable : all eigenvalues in the left half plane (see :func:`is_stable`)
-    accurate : the solve passed its residual check (:data:`RESIDUAL_LIMIT`); for an
-        unstable system, False if the positive real parts lie within the
-        eigenvalue error bound cond(V)·ε·‖A‖ (stability undecidable)
+    accurate : the bound on the error of every output PSD is within
+        :data:`FORWARD_ERROR_LIMIT` of that output's peak; for an unstable system,
+        False if the positive real parts lie within the eigenvalue error bound
+        cond(V)·ε·‖A‖ (stability undecidable)
     residual : largest relative residual ‖Z X − F‖/‖F‖ on the sampled lines [-]
     method : ``"modal"`` or ``"direct"`` (the path that produced ``psd``)
     kinds : irregularity types that contributed
+    error_bound : first-order bound on max |ΔG_p| / max G_p over outputs p on the
+        sampled lines (see :data:`FORWARD_ERROR_LIMIT`) [-]
     """
 
     psd: np.ndarray
@@ -512,6 +598,7 @@ class PSDResult:
     residual: float
     method: str
     kinds: tuple[str, ...]
+    error_bound: float = np.nan
 
 
 def output_psd(
@@ -534,7 +621,7 @@ def output_psd(
     quantity : ``"displacement"``, ``"velocity"`` or ``"acceleration"``
     rows : (p, n) output rows (default ``lin.outputs``)
     method : ``"auto"`` (modal; direct when the modal basis is ill-conditioned
-        or its residual exceeds :data:`MODAL_RESIDUAL_LIMIT`), ``"modal"`` or
+        or its error bound exceeds :data:`MODAL_ERROR_LIMIT`), ``"modal"`` or
         ``"direct"``
     out : optional (p, nf) float array to write the PSD into (returned as ``psd``)
 
@@ -542,7 +629,8 @@ def output_psd(
     -------
     PSDResult
         ``psd`` is NaN where no stationary response exists (unstable) or the
-        solve failed its residual check (``accurate = False``): never a finite
+        solve's error bound exceeds :data:`FORWARD_ERROR_LIMIT` (``accurate = False``):
+        never a finite
         wrong number.
     """
     if quantity not in _QUANTITY_ORDER:
@@ -558,27 +646,30 @@ def output_psd(
     if not eng.stable:
         # an eigenvalue in the right half plane within its own error bound: undecidable
         decided = float(np.max(eng.eigenvalues.real)) > eng.eig_error
-        return PSDResult(nan, eng.eigenvalues, False, decided, np.nan, "", kinds)
-    path, res = "direct", np.inf
+        return PSDResult(nan, eng.eigenvalues, False, decided, np.nan, "", kinds, np.nan)
+    Sk = [np.asarray(input_psd[k], dtype=float) for k in kinds]
+    order = _QUANTITY_ORDER[quantity]
+    path, res, bound = "direct", np.inf, np.inf
     if method in ("auto", "modal"):
         if eng.modal_ready():
-            path, res = "modal", eng.residual(w, "modal")
+            path = "modal"
+            res, bound = eng.check(w, "modal", Sk, order)
         elif method == "modal":
             raise _refuse_modal()
-    if method == "direct" or (method == "auto" and not res <= MODAL_RESIDUAL_LIMIT):
-        path, res = "direct", eng.residual(w, "direct")
-    if not res <= RESIDUAL_LIMIT:
-        return PSDResult(nan, eng.eigenvalues, True, False, res, path, kinds)
+    if method == "direct" or (method == "auto" and not bound <= MODAL_ERROR_LIMIT):
+        path = "direct"
+        res, bound = eng.check(w, "direct", Sk, order)
+    if not bound <= FORWARD_ERROR_LIMIT:
+        return PSDResult(nan, eng.eigenvalues, True, False, res, path, kinds, bound)
     g = np.zeros((D.shape[0], f.size)) if out is None else out
     if out is not None:
         g.fill(0.0)
-    Sk = [np.asarray(input_psd[k], dtype=float) for k in kinds]
     for s0, s1, Y in eng.blocks_of(w, path):
         for i in range(len(kinds)):
             g[:, s0:s1] += (Y[i].real ** 2 + Y[i].imag ** 2) * Sk[i][s0:s1]
-    if _QUANTITY_ORDER[quantity]:
-        g *= w ** (2 * _QUANTITY_ORDER[quantity])
-    return PSDResult(g, eng.eigenvalues, True, True, res, path, kinds)
+    if order:
+        g *= w ** (2 * order)
+    return PSDResult(g, eng.eigenvalues, True, True, res, path, kinds, bound)
 
 
 def response_psd(

@@ -22,7 +22,7 @@ from . import __version__
 from ._stored import definition_attrs
 from .errors import InputError
 from .response import (
-    RESIDUAL_LIMIT,
+    FORWARD_ERROR_LIMIT,
     PSDResult,
     channel_response,
     first_not_increasing,
@@ -168,12 +168,14 @@ VARIABLES: dict[str, dict[str, str]] = {
     "stable": {"long_name": "linear stability at this speed (all eigenvalues Re < 0)"},
     "accurate": {
         "long_name": "the solve at this speed passed its accuracy check (else NaN results)",
-        "check": "relative residual |Z X - F| / |F| on sampled lines below the limit, and no "
-        "undamped mode (whose PSD peak is unbounded and grid-dependent)",
+        "check": "first-order bound on the error of every output PSD, relative to that "
+        "output's peak, on the sampled lines (16 spread + one per mode) within "
+        "error_bound_limit, and no undamped mode (whose PSD peak is unbounded and "
+        "grid-dependent)",
     },
-    "residual": {
+    "error_bound": {
         "units": "1",
-        "long_name": "largest relative residual |Z X - F| / |F| of the solve on sampled lines",
+        "long_name": "bound on the PSD error relative to each output's peak (sampled lines)",
     },
     "min_damping_ratio": {
         "units": "1",
@@ -398,7 +400,7 @@ def sweep(
         ``psd`` (speed, location, direction, frequency) one-sided acceleration
         PSD [m2 s-4 Hz-1]; ``rms`` (speed, location, direction) r.m.s.
         acceleration over the grid (trapezoidal) [m s-2]; ``stable``,
-        ``accurate``, ``residual``, ``min_damping_ratio`` and
+        ``accurate``, ``error_bound``, ``min_damping_ratio`` and
         ``min_damping_frequency`` (speed); with ``comfort``: ``weighted_rms``,
         ``wz``, ``third_octave_rms``, ``n_mv`` and ``n_mv_stationary`` (see
         :func:`add_comfort`).  Speeds where the vehicle is linearly unstable get
@@ -433,7 +435,7 @@ def sweep(
     g = np.empty((v.size, len(order), f.size))
     stable = np.zeros(v.size, dtype=bool)
     accurate = np.zeros(v.size, dtype=bool)
-    residual = np.full(v.size, np.nan)
+    bound = np.full(v.size, np.nan)  # the error bound of each speed's solve
     zeta = np.full(v.size, np.nan)
     f_zeta = np.full(v.size, np.nan)
     undamped: dict[float, list[float]] = {}
@@ -445,7 +447,7 @@ def sweep(
     for i, vi in enumerate(v):
         lin = lin0 if i == 0 else model.assemble(float(vi))
         r = track_response(lin, trk, f, rows=rows, out=g[i])
-        stable[i], residual[i] = r.stable, r.residual
+        stable[i], bound[i] = r.stable, r.error_bound
         zeta[i], f_zeta[i] = least_damped(r.eigenvalues)
         accurate[i] = r.accurate
         for fu in undamped_modes(r.eigenvalues, f[0], f[-1]) if stable[i] else ():
@@ -458,7 +460,7 @@ def sweep(
         kinds_used += [k for k in r.kinds if k not in kinds_used]
         if progress is not None:
             progress(i + 1, v.size)
-    _warn_flags(veh.name, v, stable, accurate, residual, undamped, undamped_at)
+    _warn_flags(veh.name, v, stable, accurate, bound, undamped, undamped_at)
     if unresolved:
         warnings.warn(
             f"{veh.name}: lightly damped mode(s) at "
@@ -475,8 +477,10 @@ def sweep(
             "psd": _var("psd", ("speed", "location", "direction", "frequency"), psd),
             "rms": _var("rms", ("speed", "location", "direction"), _rms(psd, f)),
             "stable": _var("stable", ("speed",), stable),
-            "accurate": _var("accurate", ("speed",), accurate, residual_limit=RESIDUAL_LIMIT),
-            "residual": _var("residual", ("speed",), residual),
+            "accurate": _var(
+                "accurate", ("speed",), accurate, error_bound_limit=FORWARD_ERROR_LIMIT
+            ),
+            "error_bound": _var("error_bound", ("speed",), bound),
             "min_damping_ratio": _var("min_damping_ratio", ("speed",), zeta),
             "min_damping_frequency": _var("min_damping_frequency", ("speed",), f_zeta),
         },
@@ -575,8 +579,8 @@ def _warn_flags(name, v, stable, accurate, residual, undamped, undamped_at) -> N
     if bad.any():
         kmh = ", ".join(f"{x:g}" for x in np.round(v[bad] * 3.6, 3))
         warnings.warn(
-            f"{name}: the solve failed its accuracy check at {kmh} km/h (relative residual up "
-            f"to {np.nanmax(residual[bad]):.1e} > {RESIDUAL_LIMIT:g}: extreme parameters?); "
+            f"{name}: the solve failed its accuracy check at {kmh} km/h (PSD error bound up "
+            f"to {np.nanmax(residual[bad]):.1e} > {FORWARD_ERROR_LIMIT:g}: extreme parameters?); "
             "those speeds are NaN with accurate=False",
             RuntimeWarning,
             stacklevel=3,

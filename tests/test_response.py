@@ -218,9 +218,9 @@ def test_modal_and_direct_agree_just_below_the_hunting_speed(name):
 
 @pytest.mark.parametrize("name", ["shinkansen100", "aalrt", "diana_etr", "icf_gs", "rajdhani"])
 def test_kernel_takes_the_modal_path_and_matches_the_direct_solve(name):
-    """The sweep kernel on every shipped vehicle: modal path (residual well inside its
+    """The sweep kernel on every shipped vehicle: modal path (error bound well inside its
     limit), PSDs normwise within 1e-8 of the direct solve, decoupled blocks found."""
-    from rideq.response import MODAL_RESIDUAL_LIMIT, decoupled_blocks, output_psd
+    from rideq.response import MODAL_ERROR_LIMIT, decoupled_blocks, output_psd
     from rideq.speedsweep import input_psd
     from rideq.track import load_track
 
@@ -232,7 +232,7 @@ def test_kernel_takes_the_modal_path_and_matches_the_direct_solve(name):
         S = {k: input_psd(trk, k, f, lin.speed) for k in lin.kinds if k in trk.types}
         fast = output_psd(lin, S, f)
         ref = output_psd(lin, S, f, method="direct")
-        assert fast.method == "modal" and fast.residual < 0.1 * MODAL_RESIDUAL_LIMIT
+        assert fast.method == "modal" and fast.error_bound < 0.1 * MODAL_ERROR_LIMIT
         assert fast.accurate and ref.accurate
         assert np.max(np.abs(fast.psd - ref.psd)) < 1e-8 * np.max(ref.psd)
         blocks = decoupled_blocks(lin)

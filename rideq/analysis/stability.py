@@ -156,11 +156,12 @@ def sweep_flags(ds, vehicle=None) -> list[Flag]:
                 "Re > 0 lie within their numerical error (extreme parameters?); NaN",
             )
         )
-    limit = float(ds["accurate"].attrs.get("residual_limit", np.inf)) if has_acc else np.inf
+    # the error bound (files written before it carry the residual and its limit)
+    key = "error_bound" if "error_bound" in ds.variables else "residual"
+    attrs = ds["accurate"].attrs if has_acc else {}
+    limit = float(attrs.get("error_bound_limit", attrs.get("residual_limit", np.inf)))
     residual = (
-        np.asarray(ds["residual"].values, dtype=float)
-        if "residual" in ds.variables
-        else np.zeros(kmh.size)
+        np.asarray(ds[key].values, dtype=float) if key in ds.variables else np.zeros(kmh.size)
     )
     failed = stable & ~acc
     undamped = str(ds.attrs.get("undamped_modes_hz", "")).strip()
@@ -185,8 +186,8 @@ def sweep_flags(ds, vehicle=None) -> list[Flag]:
             Flag(
                 "A",
                 bad,
-                f"the solve failed its accuracy check at {_kmh(kmh[bad])} km/h (relative "
-                f"residual up to {np.nanmax(residual[bad]):.1e} > {limit:g}: extreme "
+                f"the solve failed its accuracy check at {_kmh(kmh[bad])} km/h (error bound "
+                f"up to {np.nanmax(residual[bad]):.1e} > {limit:g}: extreme "
                 "parameters?); NaN (accurate = False)",
             )
         )

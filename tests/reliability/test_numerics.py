@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import rideq
-from rideq.response import RESIDUAL_LIMIT, output_psd
+from rideq.response import FORWARD_ERROR_LIMIT, output_psd
 from rideq.speedsweep import default_frequency, track_response
 
 TRACK = rideq.load_track("german-low")
@@ -52,11 +52,11 @@ def test_vanishing_suspension_stiffness_converges_not_garbage():
     ref, _ = front_rms(base.with_changes(kp=1e-3, ks=1e-3), method="direct")
     tiny = base.with_changes(kp=1e-30, ks=1e-30)
     got, r = front_rms(tiny)
-    assert r.accurate and r.method == "direct" and r.residual <= RESIDUAL_LIMIT
+    assert r.accurate and r.method == "direct" and r.error_bound <= FORWARD_ERROR_LIMIT
     np.testing.assert_allclose(got, ref, rtol=1e-6)
     # the modal path alone is refused by its own residual, never a finite wrong number
     _, rm = front_rms(tiny, method="modal")
-    assert not rm.accurate and rm.residual > RESIDUAL_LIMIT and np.isnan(rm.psd).all()
+    assert not rm.accurate and rm.error_bound > FORWARD_ERROR_LIMIT and np.isnan(rm.psd).all()
 
 
 @pytest.mark.parametrize("k", [1e25, 1e100])
@@ -91,7 +91,7 @@ def test_random_parameters_pass_their_check_or_are_flagged():
         auto = output_psd(lin, S, f)
         assert auto.stable  # passive: no creep
         if not auto.accurate:
-            assert np.isnan(auto.psd).all() and not auto.residual <= RESIDUAL_LIMIT
+            assert np.isnan(auto.psd).all() and not auto.error_bound <= FORWARD_ERROR_LIMIT
             flagged += 1
             continue
         ref = output_psd(lin, S, f, method="direct")
@@ -117,7 +117,7 @@ def test_residual_check_sees_a_wrong_solve(monkeypatch):
 
     monkeypatch.setattr(resp, "_eig", perturbed)
     bad = output_psd(lin, S, f, method="modal")
-    assert not bad.accurate and bad.residual > RESIDUAL_LIMIT and np.isnan(bad.psd).all()
+    assert not bad.accurate and bad.error_bound > FORWARD_ERROR_LIMIT and np.isnan(bad.psd).all()
     auto = output_psd(lin, S, f)
     assert auto.accurate and auto.method == "direct"
     scale = good.psd.max(axis=1, keepdims=True)
