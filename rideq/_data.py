@@ -49,11 +49,14 @@ def read_toml(path: Path, kind: str) -> dict:
     """Parse a TOML data file; InputError naming the file on a syntax or read error."""
     import tomllib
 
+    from ._fileio import input_path
     from .errors import InputError
 
     try:
-        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        return tomllib.loads(input_path(path, f"{kind} file").read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path}: invalid TOML: {exc}") from None
+    except RecursionError:  # e.g. x = [[[...]]] thousands deep
+        raise InputError(f"{path}: invalid TOML: arrays or tables nested too deeply") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: cannot read {kind} file: {exc}") from None

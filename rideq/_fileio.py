@@ -21,6 +21,7 @@ of their own, so library code needs no knowledge of the CLI.
 from __future__ import annotations
 
 import errno
+import hashlib
 import os
 import signal
 import stat
@@ -40,6 +41,8 @@ __all__ = [
     "active_outputs",
     "os_error_message",
     "USER_ERRNOS",
+    "input_path",
+    "reset_inputs",
 ]
 
 #: errno values that describe the user's environment (permissions, a full or
@@ -57,6 +60,45 @@ USER_ERRNOS = frozenset(
 _LOCK_TAG = "rideq-lock"
 _TMP_SUFFIX = ".tmp"
 _ACTIVE: OutputSet | None = None
+_READ: list[tuple[str, Path]] = []  # (what, path) of every file the running command read
+_RECORDING = False  # inside a command (the CLI); library calls record nothing
+
+
+def input_path(path, what: str) -> Path:
+    """Check a file rideq is about to read and record it as an input of the command.
+
+    Every reader calls this before opening a user file — the files named on the command
+    line and those named inside them (a sidecar's vehicle file, a track's table, a
+    sweep's stored inputs) alike.  Refuses (InputError) anything that is not a regular
+    file (a FIFO would block, ``/dev/zero`` never ends) and a file that the running
+    command also writes: no output replaces an input, ``--force`` or not.  A missing
+    file is left to the reader's own message.
+    """
+    p = Path(os.fspath(path))
+    try:
+        st = os.stat(p)
+    except OSError:
+        return p
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{p}: is a folder, not a {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(
+            f"{p}: is a device, FIFO or socket, not a regular file; rideq reads a {what} "
+            "only from a regular file"
+        )
+    if _RECORDING:
+        _READ.append((what, p))
+        if _ACTIVE is not None:
+            _ACTIVE.refuse_input(what, p)
+    return p
+
+
+def reset_inputs(recording: bool = True) -> None:
+    """A command starts: forget the inputs recorded so far and record from now on
+    (``recording=False``: stop recording, as for library use)."""
+    global _RECORDING
+    _READ.clear()
+    _RECORDING = bool(recording)
 
 
 class Terminated(BaseException):
@@ -113,9 +155,15 @@ class _Output:
         self.fresh = False
 
     def helper_name(self, tag: str, suffix: str) -> Path:
-        """``.NAME.TAG.SUFFIX`` in the target folder, the name cut to fit NAME_MAX."""
+        """``.NAME.TAG.SUFFIX`` in the target folder; a NAME too long for NAME_MAX is cut
+        and ends in a digest of the whole name, so two long names never share a lock."""
         room = _name_max(self.folder) - len(tag) - len(suffix) - 2
-        return self.folder / f".{self.path.name[:room]}.{tag}{suffix}"
+        name = self.path.name
+        if len(os.fsencode(name)) > room:
+            digest = hashlib.sha256(os.fsencode(name)).hexdigest()[:16]
+            head = os.fsencode(name)[: max(room - 17, 1)].decode("utf-8", "ignore")
+            name = f"{head}~{digest}"
+        return self.folder / f".{name}.{tag}{suffix}"
 
 
 class OutputSet:
@@ -197,6 +245,7 @@ class OutputSet:
         )
         o = _Output(option, Path(os.fspath(path)))
         self._check_one(o)
+        self._refuse_inputs(o)
         for other in self._outputs:
             if _key(other.path) == _key(o.path):
                 raise InputError(f"{option} {o.path} and {other.option} name the same file")
@@ -241,11 +290,46 @@ class OutputSet:
                     "file: give each output its own name"
                 )
             seen[k] = o
-            for option, p in self.inputs:
-                if _same_file(o.path, p):
+            self._refuse_inputs(o)
+        self._refuse_helper_names()
+
+    def _refuse_inputs(self, o: _Output) -> None:
+        for option, p in self.inputs:
+            if _same_file(o.path, p):
+                raise InputError(
+                    f"{o.option} {o.path} is the input file of {option} ({p}): "
+                    "choose another output name"
+                )
+        for what, p in _READ:
+            if _same_file(o.path, p):
+                raise InputError(
+                    f"{o.option} {o.path} is read by this command (the {what}): an input is "
+                    "never replaced, --force or not; choose another output name"
+                )
+
+    def refuse_input(self, what: str, p: Path) -> None:
+        """InputError if the file ``p`` that is about to be read is one of the outputs."""
+        for o in self._outputs:
+            if _same_file(o.path, p):
+                raise InputError(
+                    f"{p}: is read by this command (the {what}) and is also its output "
+                    f"{o.option}: an input is never replaced, --force or not; choose "
+                    "another output name"
+                )
+
+    def _refuse_helper_names(self) -> None:
+        """An output may not take the name of another output's lock or temporary."""
+        for o in self._outputs:
+            for other in self._outputs:
+                if other is o:
+                    continue
+                prefix = other.helper_name("", "").name  # ".NAME."
+                if o.path.name.startswith(prefix) and (
+                    o.path.name.endswith(_LOCK_TAG) or o.path.name.endswith(_TMP_SUFFIX)
+                ):
                     raise InputError(
-                        f"{o.option} {o.path} is the input file of {option} ({p}): "
-                        "choose another output name"
+                        f"{o.option} {o.path}: is the name of the lock or temporary file of "
+                        f"{other.option} {other.path}; choose another output name"
                     )
 
     def _check_one(self, o: _Output) -> None:
@@ -395,18 +479,38 @@ class OutputSet:
         """Rename every written temporary onto its name; returns the paths written."""
         if self._committed:
             return [o.path for o in self._outputs if o.written]
-        done = []
-        for o in self._outputs:
-            if o.written and o.tmp is not None:
-                try:
+        todo = [o for o in self._outputs if o.written and o.tmp is not None]
+        if not self.force:
+            for o in todo:  # a file that appeared during the run is not ours to replace
+                if os.path.lexists(o.path):
+                    raise InputError(_appeared(o))
+        done: list[_Output] = []
+        for o in todo:
+            try:
+                if self.force:
                     os.replace(o.tmp, o.path)
-                except OSError as exc:
-                    raise _named(exc, o.path) from None
-                o.tmp = None
-                done.append(o.path)
+                else:
+                    _rename_no_replace(o.tmp, o.path)
+            except FileExistsError:
+                self._undo(done)
+                raise InputError(_appeared(o)) from None
+            except OSError as exc:
+                self._undo(done)
+                raise _named(exc, o.path) from None
+            done.append(o)
+        for o in done:
+            o.tmp = None
+        done = [o.path for o in done]
         self._committed = True
         self._release_locks()
         return done
+
+    def _undo(self, done: list[_Output]) -> None:
+        """Take back the outputs already placed: all files or none (without ``force``
+        they were new files, created by this run)."""
+        if not self.force:
+            for o in done:
+                _unlink(o.path)
 
     def __exit__(self, exc_type, exc, tb) -> None:
         global _ACTIVE
@@ -453,6 +557,33 @@ class OutputSet:
 
 def _raise_terminated(signum, frame) -> None:
     raise Terminated(signum)
+
+
+def _appeared(o: _Output) -> str:
+    return (
+        f"{o.option} {o.path}: a file of that name was created while rideq ran; it is "
+        "kept and nothing was written: run again with another name or --force"
+    )
+
+
+def _rename_no_replace(src: Path, dst: Path) -> None:
+    """Move ``src`` onto ``dst`` only if ``dst`` does not exist (FileExistsError else).
+
+    A hard link is created atomically or not at all; file systems without hard
+    links fall back to a checked rename (a race of microseconds remains there).
+    """
+    try:
+        os.link(src, dst)
+    except FileExistsError:
+        raise
+    except OSError as exc:
+        if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.EXDEV, errno.EMLINK):
+            raise
+        if os.path.lexists(dst):
+            raise FileExistsError(errno.EEXIST, os.strerror(errno.EEXIST), str(dst)) from None
+        os.rename(src, dst)
+        return
+    _unlink(src)
 
 
 def _key(p: Path) -> str:

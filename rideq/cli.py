@@ -421,13 +421,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     line on stderr and exit 2 with no output file written.  A closed stdout
     (``rideq list | head -1``) ends quietly.  Anything else is a bug in rideq.
     """
-    from ._fileio import USER_ERRNOS, Terminated, os_error_message
-    from .errors import InputError
+    from ._fileio import reset_inputs
 
+    _prepare_streams()
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)
     set_quiet(getattr(args, "quiet", False))
+    reset_inputs()  # every file the command reads from here on is an input
+    try:
+        return _run(args)
+    finally:
+        reset_inputs(recording=False)
+
+
+def _run(args) -> int:
+    """Run the parsed command inside its output set; map errors to exit codes."""
+    from ._fileio import USER_ERRNOS, Terminated, os_error_message
+    from .errors import InputError
+
     outputs = None
     try:
         outputs = _declare_outputs(args)
@@ -466,6 +478,24 @@ def signal_name(signum: int) -> str:
         return signal.Signals(signum).name
     except ValueError:
         return f"signal {signum}"
+
+
+def _prepare_streams() -> None:
+    """The standard streams are part of the environment: a stream closed before the
+    start (``rideq list >&-``, ``2>&-``: Python then has no ``sys.stdout``) is replaced by
+    the null device, and text a narrow encoding cannot show (``PYTHONIOENCODING=ascii``
+    and "±") is escaped rather than failing after the results were written."""
+    import os
+
+    for name in ("stdout", "stderr"):
+        stream = getattr(sys, name)
+        if stream is None:
+            setattr(sys, name, open(os.devnull, "w", encoding="utf-8"))  # noqa: SIM115
+            continue
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):
+            pass
 
 
 def _user_error(msg: str) -> int:

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rideq import _validate as V
+from rideq._fileio import input_path
 from rideq.errors import InputError, file_context
 
 __all__ = [
@@ -216,7 +217,7 @@ def read_csv_columns(
         Unreadable file, wrong header, wrong number of cells, a non-numeric or
         non-finite cell -- naming file, line and field.
     """
-    p = Path(path)
+    p = input_path(path, "measurement file")
     try:
         with open(p, encoding="utf-8-sig", newline=None) as fh:
             head_line, head = _first_nonblank(fh)
@@ -331,9 +332,11 @@ def read_sidecar(path: str | Path) -> MeasurementMeta:
         Invalid TOML, an unknown key, or a value of the wrong kind (with the
         line of the key).
     """
-    p = Path(path)
+    p = input_path(path, "sidecar file")
     try:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except RecursionError:  # e.g. x = [[[...]]] thousands deep
+        raise InputError(f"{p}: invalid TOML: arrays or tables nested too deeply") from None
     except FileNotFoundError:
         raise InputError(f"{p}: sidecar file not found") from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._fileio import input_path
 from ..errors import InputError
 from .estimate import WelchEstimate, welch
 from .io import (
@@ -83,7 +84,7 @@ def _require(meta: MeasurementMeta, path: Path, *keys: str) -> None:
 
 def _header(path: Path) -> tuple[str, ...]:
     try:
-        with open(path, encoding="utf-8-sig") as fh:
+        with open(input_path(path, "measurement file"), encoding="utf-8-sig") as fh:
             for line in fh:
                 if line.strip():
                     return tuple(c.strip() for c in line.split(","))

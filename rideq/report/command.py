@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from .._fileio import input_path
 from ..errors import InputError
 
 if TYPE_CHECKING:
@@ -56,7 +57,7 @@ def open_sweep(path: str | Path) -> xr.Dataset:
     """
     import xarray as xr
 
-    p = Path(path)
+    p = input_path(path, "sweep file")
     if not p.is_file():
         raise InputError(f"sweep file not found: {path}")
     try:

@@ -67,6 +67,7 @@ import numpy as np
 
 from rideq import _validate as V
 from rideq._data import data_dir
+from rideq._fileio import input_path
 from rideq.errors import InputError, file_context
 from rideq.track import spectra
 from rideq.track.conversion import psd_per_cycle_to_per_rad
@@ -182,7 +183,7 @@ def read_psd_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray, 
         non-finite or non-positive entry, or non-increasing abscissae (the message
         gives the file and line number); fewer than two rows.
     """
-    p = Path(path)
+    p = input_path(path, "spectrum table")
     try:
         lines = p.read_text(encoding="utf-8-sig").splitlines()
     except OSError as exc:
@@ -418,10 +419,12 @@ class _File:
 
 def _load_toml(path: Path) -> TrackSpectrum:
     try:
-        with open(path, "rb") as fh:
+        with open(input_path(path, "track file"), "rb") as fh:
             data = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path}: invalid TOML: {exc}") from None
+    except RecursionError:  # e.g. x = [[[...]]] thousands deep
+        raise InputError(f"{path}: invalid TOML: arrays or tables nested too deeply") from None
     except UnicodeDecodeError as exc:
         raise InputError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.reason})") from None
     except OSError as exc:
@@ -696,15 +699,16 @@ def track_definition(track: TrackSpectrum) -> dict | None:
         return None
     path = Path(track.path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = input_path(path, "track file").read_text(encoding="utf-8")
         tables = {}
         if path.suffix.lower() == ".toml":
             data = tomllib.loads(text)
             for kind in TYPES:
                 name = data.get(kind, {}).get("file") if isinstance(data.get(kind), dict) else None
                 if isinstance(name, str):
-                    tables[name] = (path.parent / name).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+                    table = input_path(path.parent / name, "spectrum table")
+                    tables[name] = table.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
         return None  # the file changed since it was loaded: nothing reliable to store
     return {
         "name": track.name,
