@@ -468,8 +468,8 @@ class OutputSet:
         except OSError as exc:
             raise _named(exc, o.path) from None
         except Exception as exc:
-            full = _disk_full(o.folder, o.path)
-            if full is not None:  # e.g. HDF5 reports ENOSPC as a RuntimeError
+            full = _disk_full(o.folder, o.path) or _size_limit_reached(o.tmp, o.path)
+            if full is not None:  # e.g. HDF5 reports ENOSPC or EFBIG as a RuntimeError
                 raise full from exc
             raise
         o.written = True
@@ -642,6 +642,25 @@ def _disk_full(folder: Path, path: Path) -> OSError | None:
         return None
     if st.f_bavail == 0:
         return OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+    return None
+
+
+def _size_limit_reached(tmp: Path | None, path: Path) -> OSError | None:
+    """An EFBIG error naming ``path`` if the temporary has reached the process's file size
+    limit (``ulimit -f``), which libraries such as HDF5 report in their own words."""
+    try:
+        import resource
+
+        soft, _hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+        if soft == resource.RLIM_INFINITY or tmp is None:
+            return None
+        size = os.path.getsize(tmp)
+    except (ImportError, OSError, ValueError):
+        return None
+    if size >= soft - (1 << 20):
+        return OSError(
+            errno.EFBIG, f"file size limit reached ({soft} bytes, ulimit -f)", str(path)
+        )
     return None
 
 

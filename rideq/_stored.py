@@ -33,10 +33,14 @@ def definition_attrs(vehicle, track) -> dict[str, str]:
 
 def _load(attrs, key: str):
     text = attrs.get(key, "")
+    if not isinstance(text, str):
+        raise InputError(f"stored {key} must be JSON text, not {type(text).__name__}")
     if not text:
         return None
     try:
         return json.loads(text)
+    except RecursionError:
+        raise InputError(f"stored {key} is nested too deeply") from None
     except (TypeError, ValueError) as exc:
         raise InputError(f"stored {key} is not valid JSON: {exc}") from None
 
@@ -46,7 +50,7 @@ def stored_vehicle(attrs):
     from .vehicles import Vehicle
 
     doc = _load(attrs, VEHICLE_ATTR)
-    return None if doc is None else Vehicle.from_dict(doc)
+    return None if doc is None else _rebuild(Vehicle.from_dict, doc, VEHICLE_ATTR)
 
 
 def stored_track(attrs):
@@ -54,4 +58,17 @@ def stored_track(attrs):
     from .track.loader import track_from_definition
 
     doc = _load(attrs, TRACK_ATTR)
-    return None if doc is None else track_from_definition(doc)
+    return None if doc is None else _rebuild(track_from_definition, doc, TRACK_ATTR)
+
+
+def _rebuild(build, doc, key: str):
+    """``build(doc)``; a tampered definition (wrong types or keys anywhere inside) is an
+    InputError naming the attribute, never a traceback."""
+    try:
+        return build(doc)
+    except InputError as exc:
+        raise InputError(f"stored {key}: {exc}") from None
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, RecursionError) as exc:
+        raise InputError(
+            f"stored {key} is not a valid definition ({type(exc).__name__}: {exc})"
+        ) from None

@@ -11,6 +11,7 @@ temporaries and renamed together at the end.
 from __future__ import annotations
 
 import argparse
+import io
 import sys
 import warnings
 from collections.abc import Sequence
@@ -300,9 +301,9 @@ def _calibrate_fleet(args, meas, band) -> int:
     ]
     client = None
     if args.scheduler:
-        from dask.distributed import Client
+        from .analysis.study import connect_scheduler
 
-        client = Client(args.scheduler)
+        client = connect_scheduler(args.scheduler)
     try:
         results = calibrate_fleet(jobs, client)
     finally:
@@ -423,16 +424,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     from ._fileio import reset_inputs
 
+    streams = sys.stdout, sys.stderr
     _prepare_streams()
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    args.argv = list(sys.argv[1:] if argv is None else argv)
-    set_quiet(getattr(args, "quiet", False))
-    reset_inputs()  # every file the command reads from here on is an input
     try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)
+        set_quiet(getattr(args, "quiet", False))
+        reset_inputs()  # every file the command reads from here on is an input
         return _run(args)
     finally:
         reset_inputs(recording=False)
+        if isinstance(sys.stdout, _ReaderMayLeave):
+            sys.stdout.flush()
+        if streams[0] is not None:
+            sys.stdout, sys.stderr = streams
 
 
 def _run(args) -> int:
@@ -496,6 +502,40 @@ def _prepare_streams() -> None:
             stream.reconfigure(errors="backslashreplace")
         except (AttributeError, ValueError, OSError):
             pass
+    if not isinstance(sys.stdout, _ReaderMayLeave):
+        sys.stdout = _ReaderMayLeave(sys.stdout)
+
+
+class _ReaderMayLeave:
+    """stdout whose reader may leave (``rideq critical-speeds --out t.csv | head -c 10``):
+    a broken pipe sends the rest of the text to the null device and the command goes on
+    to write its files, instead of ending with nothing written."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+        self.reader_left = False
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            self._left()
+            return len(text)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._left()
+        except ValueError:  # closed
+            pass
+
+    def _left(self) -> None:
+        self.reader_left = True
+        _silence_stdout(self._stream)
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
 
 
 def _user_error(msg: str) -> int:
@@ -503,15 +543,15 @@ def _user_error(msg: str) -> int:
     return 2
 
 
-def _silence_stdout() -> None:
+def _silence_stdout(stream=None) -> None:
     """After EPIPE: point stdout at /dev/null so the exit flush does not fail again."""
     import os
 
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        os.dup2(devnull, (stream or sys.stdout).fileno())
         os.close(devnull)
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError, io.UnsupportedOperation):
         pass
 
 

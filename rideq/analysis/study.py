@@ -620,8 +620,36 @@ def _resolve_client(client: Any) -> tuple[Any, Callable[[], None]]:
             cluster.close()
 
         return c, close
-    c = Client(client)
+    c = connect_scheduler(client)
     return c, c.close
+
+
+CONNECT_TIMEOUT_S = 5.0
+"""Seconds to wait for a scheduler before refusing its address."""
+
+
+def connect_scheduler(address: str):
+    """A :class:`dask.distributed.Client` on ``address`` (``tcp://host:port``), or an
+    InputError naming the address — a malformed address at once, an unreachable one
+    within :data:`CONNECT_TIMEOUT_S`."""
+    import re
+
+    from dask.distributed import Client
+
+    if not isinstance(address, str) or not re.fullmatch(
+        r"(tcp|tls|inproc|ucx|ws|wss)://(\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+)(:\d{1,5})?/?",
+        address.strip(),
+    ):
+        raise InputError(
+            f"scheduler {address!r}: not a scheduler address (expected e.g. tcp://host:8786)"
+        )
+    try:
+        return Client(address.strip(), timeout=f"{CONNECT_TIMEOUT_S}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        cause = " ".join(str(exc).split())[:160] or type(exc).__name__
+        raise InputError(
+            f"scheduler {address}: cannot connect within {CONNECT_TIMEOUT_S:g} s ({cause})"
+        ) from None
 
 
 def _run_local(plan, chunks, sink, progress, total) -> None:

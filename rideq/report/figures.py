@@ -17,6 +17,7 @@ with it; :func:`save_figure` writes it as PNG or SVG.
 from __future__ import annotations
 
 import ast
+import functools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -52,6 +53,26 @@ __all__ = [
 FIGURE_FORMATS = ("png", "svg")
 
 _DIRECTION_WORD = {"z": "vertical", "y": "lateral", "x": "longitudinal"}
+
+
+def _printable(text) -> str:
+    """User text shown in a note: control characters replaced, at most 80 characters."""
+    return "".join(c if c.isprintable() else "?" for c in str(text))[:80]
+
+
+def _plain_text(fn):
+    """Build the figure with mathtext off: names a user gave (vehicle, location, track)
+    are drawn as they are written — ``$\\undefinedmacro{$`` is text, not a crash.  Tick
+    labels, made when the figure is drawn, keep matplotlib's own notation."""
+
+    @functools.wraps(fn)
+    def plain(*args, **kwargs):
+        import matplotlib
+
+        with matplotlib.rc_context({"text.parse_math": False}):
+            return fn(*args, **kwargs)
+
+    return plain
 
 
 def _figure(nrows: int = 1, ncols: int = 1, figsize=(8.0, 5.0), **kw) -> tuple[Figure, object]:
@@ -100,6 +121,15 @@ def sweep_vehicle(
     if stored is not None:
         return stored, notes
     name = ds.attrs.get("vehicle", "")
+    from ..vehicles import list_vehicles
+
+    if name not in list_vehicles():  # a file named inside a Dataset is never read
+        notes.append(
+            f"the sweep stores no vehicle definition and {_printable(name)!r} is not a shipped "
+            "vehicle (rideq never reads files named inside a sweep): vehicle parameters, "
+            "filter lines, critical velocities and eigenvalues are omitted"
+        )
+        return None, notes
     try:
         veh = load_vehicle(name)
     except (InputError, OSError) as exc:
@@ -293,6 +323,7 @@ MAX_FAN_LINES = 60
 """Most geometric-filter zero lines drawn per family on the PSD map."""
 
 
+@_plain_text
 def psd_map(
     ds: xr.Dataset,
     location: str | None = None,
@@ -508,6 +539,7 @@ def psd_map(
 
 
 # --------------------------------------------------------------------------- PSDs
+@_plain_text
 def psd_at_speeds(
     ds: xr.Dataset,
     speeds_kmh: Sequence[float] | None = None,
@@ -638,6 +670,7 @@ def psd_at_speeds(
     return fig
 
 
+@_plain_text
 def psd_with_iso2631(
     ds: xr.Dataset,
     speed_kmh: float | None = None,
@@ -699,6 +732,7 @@ def psd_with_iso2631(
     return fig
 
 
+@_plain_text
 def transmissibility(
     vehicle: Vehicle | str | Path,
     speed_kmh: float,
@@ -826,6 +860,7 @@ def _plot_per_point(ax, da, kmh, locs, dirs, styles) -> None:
             )
 
 
+@_plain_text
 def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> Figure:
     """N_MV, Sperling Wz and weighted r.m.s. against speed over their comfort-scale bands.
 
@@ -963,6 +998,7 @@ def third_octave_table(
     return df
 
 
+@_plain_text
 def third_octave_at_speed(
     ds: xr.Dataset,
     speed_kmh: float | None = None,

@@ -102,6 +102,14 @@ def _load_track(ds: xr.Dataset, track):
     if stored is not None:
         return stored, []
     name = ds.attrs.get("track", "")
+    from ..track import list_tracks
+
+    if name not in list_tracks():  # a file named inside a Dataset is never read
+        shown = "".join(c if c.isprintable() else "?" for c in str(name))[:80]
+        return None, [
+            f"the sweep stores no track definition and {shown!r} is not a shipped track "
+            "(rideq never reads files named inside a sweep): its data are not shown"
+        ]
     try:
         return load_track(name), []
     except (InputError, OSError) as exc:

@@ -167,3 +167,45 @@ def test_a_narrow_output_encoding_is_escaped_not_fatal(work):
     )
     assert proc.returncode == 0 and b"Traceback" not in proc.stderr
     proc.stdout.decode("ascii")  # every byte shown is ASCII
+
+
+def test_a_reader_that_leaves_does_not_cost_the_output_file(work):
+    """`critical-speeds --out t.csv | head -c 10` exited 141 without writing t.csv."""
+    cmd = (
+        f"{sys.executable} -m rideq critical-speeds --vehicle icf_gs --out t.csv | head -c 10;"
+        " exit ${PIPESTATUS[0]}"
+    )
+    proc = subprocess.run(["bash", "-c", cmd], cwd=work, env=cli_env(), timeout=300)
+    assert proc.returncode == 0
+    text = (work / "t.csv").read_text()
+    assert text.count("\n") > 3  # the whole table, not cut by the pipe
+
+
+def test_a_file_size_limit_is_one_line_exit_2(work):
+    """`ulimit -f` made HDF5 fail with its own error and exit 1."""
+    cmd = f"ulimit -f 200; exec {sys.executable} -m rideq sweep --out s.nc --speeds 100:300:10"
+    proc = subprocess.run(
+        ["bash", "-c", cmd], cwd=work, env=cli_env(), capture_output=True, text=True, timeout=300
+    )
+    assert_user_error(proc.returncode, proc.stderr, "s.nc", "EFBIG")
+    assert sorted(p.name for p in work.iterdir()) == []
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:1", "not an address", "tcp://[::1"])
+def test_a_bad_or_unreachable_scheduler_is_one_line_and_fast(work, address):
+    """An unreachable scheduler waited 30 s and printed a traceback; a malformed address
+    raised ValueError from inside dask."""
+    import time
+
+    rec = ROOT / "data" / "measured" / "bushing_aalrt_120.csv"
+    t0 = time.monotonic()
+    proc = subprocess.run(
+        [sys.executable, "-m", "rideq", "calibrate", str(rec), "--fleet", "--scheduler", address],
+        cwd=work,
+        env=cli_env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert_user_error(proc.returncode, proc.stderr, "scheduler")
+    assert time.monotonic() - t0 < 60
