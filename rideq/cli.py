@@ -166,6 +166,29 @@ def _parse_band(text: str) -> tuple[float, float]:
     return a, b
 
 
+def _refuse_repeated(paths) -> None:
+    """One record given twice would count twice (its uncertainties shrink by 1/√2)."""
+    import os
+
+    seen: dict[str, str] = {}
+    for p in paths:
+        key = os.path.realpath(p)
+        if key in seen:
+            raise UsageError(f"MEAS.csv: {p} and {seen[key]} are the same record; give it once")
+        seen[key] = p
+
+
+def _positive_seconds(text: str) -> float:
+    """argparse type: a finite positive number of seconds."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (value > 0 and np.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite positive number of seconds ({text})")
+    return value
+
+
 def _cmd_calibrate(args) -> int:
     import json
 
@@ -178,6 +201,7 @@ def _cmd_calibrate(args) -> int:
         raise UsageError("--meta applies to a single measurement; give each CSV its own sidecar")
     band = _parse_band(args.band)
     trans = bool(args.input)
+    _refuse_repeated(args.measurements)
     meas = [
         load_measurement(p, args.meta, segment_s=args.segment, require_model=not trans)
         for p in args.measurements
@@ -383,7 +407,9 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--report", default=None, help="write an HTML report")
     sc.add_argument("--band", default="0.5:20", help="analysis band f_lo:f_hi [Hz]")
     sc.add_argument("--effects", default=None, help="comma list of candidate effects (default all)")
-    sc.add_argument("--segment", type=float, default=8.0, help="Welch segment length [s]")
+    sc.add_argument(
+        "--segment", type=_positive_seconds, default=8.0, help="Welch segment length [s]"
+    )
     sc.add_argument(
         "--fleet",
         action="store_true",
@@ -506,6 +532,11 @@ def _prepare_streams() -> None:
         sys.stdout = _ReaderMayLeave(sys.stdout)
 
 
+#: control characters (ESC sequences, backspace, bell, C1) in names a user gave would
+#: act on the terminal: shown as "?" (newline, tab and carriage return kept)
+_CONTROL = {c: "?" for c in [*range(0x00, 0x20), 0x7F, *range(0x80, 0xA0)] if c not in (9, 10, 13)}
+
+
 class _ReaderMayLeave:
     """stdout whose reader may leave (``rideq critical-speeds --out t.csv | head -c 10``):
     a broken pipe sends the rest of the text to the null device and the command goes on
@@ -517,7 +548,7 @@ class _ReaderMayLeave:
 
     def write(self, text: str) -> int:
         try:
-            return self._stream.write(text)
+            return self._stream.write(text.translate(_CONTROL))
         except BrokenPipeError:
             self._left()
             return len(text)
@@ -539,8 +570,9 @@ class _ReaderMayLeave:
 
 
 def _user_error(msg: str) -> int:
-    sys.stderr.write(f"rideq: error: {' '.join(msg.split())}\n")
+    sys.stderr.write(f"rideq: error: {' '.join(msg.split())}\n".translate(_CONTROL))
     return 2
+
 
 
 def _silence_stdout(stream=None) -> None:

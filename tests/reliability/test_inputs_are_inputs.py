@@ -209,3 +209,23 @@ def test_a_bad_or_unreachable_scheduler_is_one_line_and_fast(work, address):
     )
     assert_user_error(proc.returncode, proc.stderr, "scheduler")
     assert time.monotonic() - t0 < 60
+
+
+def test_control_characters_in_user_names_do_not_reach_the_terminal(work, capsys):
+    """An ESC sequence in a vehicle file name (or a name inside it) is shown as '?'."""
+    bad = "evil\x1b[2J\x07.toml"
+    code, out, err = run_main([*SWEEP, "--vehicle", bad], capsys)
+    assert code == 2 and "\x1b" not in err and "\x07" not in err and "evil?[2J?" in err
+
+
+def test_the_same_record_twice_is_refused(work, capsys):
+    rec = str(ROOT / "data" / "measured" / "bushing_aalrt_120.csv")
+    code, _, err = run_main(["calibrate", rec, rec], capsys)
+    assert_user_error(code, err, "same record")
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-8", "0"])
+def test_segment_must_be_a_positive_finite_time(work, capsys, value):
+    rec = str(ROOT / "data" / "measured" / "bushing_aalrt_120.csv")
+    code, _, err = run_main(["calibrate", rec, "--segment", value], capsys)
+    assert_user_error(code, err, "--segment")
