@@ -17,7 +17,6 @@ with it; :func:`save_figure` writes it as PNG or SVG.
 from __future__ import annotations
 
 import ast
-import functools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -60,19 +59,10 @@ def _printable(text) -> str:
     return "".join(c if c.isprintable() else "?" for c in str(text))[:80]
 
 
-def _plain_text(fn):
-    """Build the figure with mathtext off: names a user gave (vehicle, location, track)
-    are drawn as they are written — ``$\\undefinedmacro{$`` is text, not a crash.  Tick
-    labels, made when the figure is drawn, keep matplotlib's own notation."""
-
-    @functools.wraps(fn)
-    def plain(*args, **kwargs):
-        import matplotlib
-
-        with matplotlib.rc_context({"text.parse_math": False}):
-            return fn(*args, **kwargs)
-
-    return plain
+def _tx(text) -> str:
+    """A name a user gave (vehicle, location), drawn as written: a ``$`` is escaped, so
+    ``$\\undefinedmacro{$`` is text, not mathtext that crashes the layout."""
+    return str(text).replace("$", r"\$")
 
 
 def _figure(nrows: int = 1, ncols: int = 1, figsize=(8.0, 5.0), **kw) -> tuple[Figure, object]:
@@ -323,7 +313,6 @@ MAX_FAN_LINES = 60
 """Most geometric-filter zero lines drawn per family on the PSD map."""
 
 
-@_plain_text
 def psd_map(
     ds: xr.Dataset,
     location: str | None = None,
@@ -523,7 +512,7 @@ def psd_map(
     ax.set_ylabel("frequency [Hz]")
     ax.set_title(
         f"{ds.attrs.get('vehicle', '')} on {ds.attrs.get('track', '')}: "
-        f"{_DIRECTION_WORD.get(d, d)} PSD at {loc}"
+        f"{_DIRECTION_WORD.get(d, d)} PSD at {_tx(loc)}"
     )
     if handles:
         ax.legend(
@@ -539,7 +528,6 @@ def psd_map(
 
 
 # --------------------------------------------------------------------------- PSDs
-@_plain_text
 def psd_at_speeds(
     ds: xr.Dataset,
     speeds_kmh: Sequence[float] | None = None,
@@ -640,7 +628,7 @@ def psd_at_speeds(
                 if a == 0 and b == 0 or (b == 0 and d != dirs[0]):
                     ax.text(fm, 0.03, f" {name}", rotation=90, fontsize=6.5, color="0.35",
                             transform=ax.get_xaxis_transform(), va="bottom", ha="center")
-            ax.set_title(f"{loc}, {_DIRECTION_WORD.get(d, d)}", fontsize=9)
+            ax.set_title(f"{_tx(loc)}, {_DIRECTION_WORD.get(d, d)}", fontsize=9)
             ax.grid(True, which="both", alpha=0.25)
             ax.set_xlim(lo, hi)
             if b == 0:
@@ -670,7 +658,6 @@ def psd_at_speeds(
     return fig
 
 
-@_plain_text
 def psd_with_iso2631(
     ds: xr.Dataset,
     speed_kmh: float | None = None,
@@ -714,7 +701,7 @@ def psd_with_iso2631(
     sel = (f >= 0.8) & (f <= 90.0) & (f > 0)
     for ax, d in zip(axes[0], dirs, strict=True):
         p = ds.psd.sel(location=loc, direction=d).values[i]
-        ax.loglog(f[sel], p[sel], color="k", lw=0.9, label=f"PSD, {v:g} km/h, {loc}")
+        ax.loglog(f[sel], p[sel], color="k", lw=0.9, label=f"PSD, {v:g} km/h, {_tx(loc)}")
         for k, e in enumerate(exposures):
             ab = exposure_boundary(nominal, "vertical" if d == "z" else "horizontal", boundary, e)
             level = ab**2 / width
@@ -722,6 +709,11 @@ def psd_with_iso2631(
             ax.loglog(edges, np.repeat(level, 2), color=f"C{k + 1}", lw=1.1, ls="--",
                       label=f"{boundary}, {e} (a_b²/Δf)")
         ax.set_xlim(0.8, 90.0)
+        # clipped like the other PSD figures: a numerical notch (1e-31) must not set
+        # the scale; eight decades below the larger of the PSD and the boundaries
+        shown = [*p[sel][np.isfinite(p[sel])], *np.ravel([ln.get_ydata() for ln in ax.lines[1:]])]
+        top = max(shown) if shown and max(shown) > 0 else 1.0
+        ax.set_ylim(top * 1e-8, top * 3)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("PSD [(m/s²)²/Hz]")
         ax.set_title(f"{_DIRECTION_WORD.get(d, d)}", fontsize=9)
@@ -732,67 +724,85 @@ def psd_with_iso2631(
     return fig
 
 
-@_plain_text
 def transmissibility(
     vehicle: Vehicle | str | Path,
     speed_kmh: float,
     frequency: np.ndarray | None = None,
     location: str = "centre",
+    quantity: str = "acceleration",
 ) -> Figure:
-    """Carbody acceleration per unit track irregularity |H(f)| at one speed.
+    """Carbody response per unit track irregularity |H(f)| at one speed, every path.
 
     Parameters
     ----------
     vehicle : the Vehicle (or name / path)
     speed_kmh : speed [km/h] (the wheel delays depend on it)
-    frequency : frequencies [Hz] (default 0.1–40 Hz, logarithmic)
+    frequency : frequencies [Hz] (default 0.1–80 Hz, logarithmic: the sweep's range)
     location : floor point (default ``centre``)
+    quantity : ``"acceleration"`` — |H| in (m/s²)/m — or ``"displacement"`` — the
+        dimensionless carbody/track displacement transmissibility engineers read from
+        linear analyses (→ 1 for a vertical input as f → 0)
 
     Returns
     -------
     matplotlib.figure.Figure
-        |H| in (m/s²)/m for each irregularity type the vehicle takes, one line per
-        (output direction, type), log-log, the carbody modes marked.
+        One line per input → output pair that is not identically zero (colour: the
+        irregularity type, line style: the output direction) — cross-level → lateral,
+        the roll-coupled lateral path, included; pairs below 1e-9 of the largest are
+        left out and named in the title. Carbody modes marked (dotted).
 
     Notes
     -----
-    H is the acceleration response to a unit harmonic irregularity of that type
-    under every wheel, each wheel delayed by its distance behind wheel 1
-    (:func:`rideq.response.frequency_response`); at f → 0 a vertical input moves
-    the whole car, so |H| → (2πf)² (the acceleration of a unit displacement).
-    The notches are the geometric-filter zeros at this speed.
+    H is the response to a unit harmonic irregularity of that type under every wheel,
+    each wheel delayed by its distance behind wheel 1
+    (:func:`rideq.response.frequency_response`); at f → 0 a vertical input moves the
+    whole car, so the displacement transmissibility → 1 and the acceleration
+    |H| → (2πf)².  The notches are the geometric-filter zeros at this speed.
     """
     from ..response import frequency_response
     from ..vehicles import load_vehicle
 
+    units = {"acceleration": "[(m/s²)/m]", "displacement": "[m/m]"}
+    if quantity not in units:
+        raise InputError(f"quantity must be one of {sorted(units)}, got {quantity!r}")
     veh = load_vehicle(vehicle)
-    f = np.geomspace(0.1, 40.0, 600) if frequency is None else np.asarray(frequency, float)
+    f = np.geomspace(0.1, 80.0, 700) if frequency is None else np.asarray(frequency, float)
     lin = veh.assemble(float(speed_kmh) / 3.6)
-    resp = frequency_response(lin, f)
-    names = list(lin.output_names)
-    fig, ax = _figure(figsize=(8.0, 4.4))
-    direction_of = {"vertical": "z", "cross_level": "z", "alignment": "y", "gauge": "y"}
-    for k, (kind, h) in enumerate(sorted(resp.items())):
-        for j, name in enumerate(names):
-            parts = name.split(".")
-            if len(parts) < 3 or parts[-2] != location:
-                continue
-            d = parts[-1]
-            if direction_of.get(kind) is not None and direction_of[kind] != d:
-                continue
-            ax.loglog(f, np.abs(h[:, j]), color=f"C{k}", lw=1.0,
-                      ls="-" if d == "z" else "--",
-                      label=f"{location} {d} per unit {kind}")
+    resp = frequency_response(lin, f, quantity=quantity)
+    paths = transmissibility_paths(resp, list(lin.output_names), location)
+    fig, ax = _figure(figsize=(8.4, 4.8))
+    kinds = sorted({k for k, _d, _h in paths})
+    for kind, d, h in paths:
+        ax.loglog(f, h, color=f"C{kinds.index(kind)}", lw=1.1,
+                  ls={"z": "-", "y": "--", "x": ":"}.get(d, "-."),
+                  label=f"{kind} → {_tx(location)} {_DIRECTION_WORD.get(d, d)}")
     for _name, fm in _carbody_mode_marks(veh, float(f[-1])):
         ax.axvline(fm, color="0.5", lw=0.6, ls=":")
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("|H| [(m/s²)/m]")
-    ax.set_title(f"{veh.name}: carbody {location} acceleration per unit irregularity, "
-                 f"{speed_kmh:g} km/h (dotted: carbody modes)", fontsize=9)
+    what = "acceleration" if quantity == "acceleration" else "displacement transmissibility"
+    ax.set_ylabel(f"|H| {units[quantity]}")
+    ax.set_title(f"{_tx(veh.name)}: carbody {_tx(location)} {what} per unit irregularity, "
+                 f"{speed_kmh:g} km/h (dotted: carbody modes)", fontsize=10)
     ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def transmissibility_paths(resp: dict, names: Sequence[str], location: str, floor: float = 1e-9):
+    """[(kind, direction, |H|)] of the pairs at ``location`` that are not negligible.
+
+    A pair is kept when its largest |H| exceeds ``floor`` × the largest of all pairs
+    (exact zeros — an uncoupled direction — and round-off are left out).
+    """
+    pairs = []
+    for kind, h in sorted(resp.items()):
+        for j, name in enumerate(names):
+            parts = name.split(".")
+            if len(parts) >= 3 and parts[-2] == location:
+                pairs.append((kind, parts[-1], np.abs(h[:, j])))
+    top = max((float(np.max(a)) for *_, a in pairs), default=0.0)
+    return [(k, d, a) for k, d, a in pairs if top > 0 and float(np.max(a)) > floor * top]
 
 
 # --------------------------------------------------------------------------- comfort
@@ -821,7 +831,7 @@ def _scale_bands(
             0.5 * (a + b),
             labels[k],
             transform=ax.get_yaxis_transform(),
-            fontsize=6.5,
+            fontsize=8,
             va="center",
             ha="left",
             clip_on=False,
@@ -856,11 +866,10 @@ def _plot_per_point(ax, da, kmh, locs, dirs, styles) -> None:
                 marker="o",
                 ms=3,
                 color=f"C{k}",
-                label=f"{loc}, {d}",
+                label=f"{_tx(loc)}, {_DIRECTION_WORD.get(d, d)}",
             )
 
 
-@_plain_text
 def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> Figure:
     """N_MV, Sperling Wz and weighted r.m.s. against speed over their comfort-scale bands.
 
@@ -876,9 +885,9 @@ def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> 
     Notes
     -----
     Bands: the EN 12299 comfort scale for N_MV (``data/comfort/en12299.toml``, [U]);
-    the Sperling scale for Wz (``data/comfort/sperling.toml``); for the weighted
-    r.m.s. the EN 12299 scale expressed per axis, a_w = N/6 (N_MV = 6·a_w for a
-    single axis and the stationary basis).  Unstable speeds are shaded grey.
+    the Sperling scale for Wz (``data/comfort/sperling.toml``); the per-axis weighted
+    r.m.s. on its own axis without bands (EN 12299 scales N_MV, not one axis).
+    Unstable speeds are shaded grey.
     """
     missing = [v for v in ("n_mv", "wz", "weighted_rms") if v not in ds]
     if missing:
@@ -898,10 +907,12 @@ def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> 
     wz_edges, wz_labels = _sperling_scale()
     ax = axes[0]
     for k, loc in enumerate(locs):
-        ax.plot(kmh, ds.n_mv.sel(location=loc).values, "o-", ms=3, color=f"C{k}", label=loc)
+        ax.plot(kmh, ds.n_mv.sel(location=loc).values, "o-", ms=3, color=f"C{k}", label=_tx(loc))
     top = float(np.nanmax(ds.n_mv.values)) * 1.15 if np.isfinite(ds.n_mv.values).any() else 1.0
     ax.set_ylim(0, top)
     _scale_bands(ax, en_edges, en_labels, top)
+    ax.legend(title="N_MV: one value per location", fontsize=8, title_fontsize=8,
+              loc="upper left")
     from .console import n_mv_label
 
     ax.set_ylabel(f"{n_mv_label(ds)}\n(EN 12299 formula, P95) [-]")
@@ -917,18 +928,21 @@ def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> 
     _plot_per_point(ax, ds.weighted_rms, kmh, locs, dirs, styles)
     wr = ds.weighted_rms.values
     top = float(np.nanmax(wr)) * 1.15 if np.isfinite(wr).any() else 1.0
-    ax.set_ylim(0, top)
-    _scale_bands(ax, [e / 6.0 for e in en_edges], en_labels, top)
-    ax.set_ylabel("weighted r.m.s. [m/s²]\n(Wb z, Wd y)")
+    ax.set_ylim(0, top)  # per-axis values: EN 12299 defines no comfort scale for them
+    ax.set_ylabel("weighted r.m.s. per axis [m/s²]\n(Wb z, Wd y)")
     ax.set_xlabel("speed [km/h]")
     for ax in axes:
         _shade_unstable(ax, ds)
         ax.grid(True, alpha=0.25)
-    # one legend for the figure: colour = location (N_MV panel too), line style = direction
+    # N_MV has its own legend (one line per location); the per-axis panels share one:
+    # colour = location, line style = direction, in location order
     handles, labels = axes[1].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 6), fontsize=8,
-               frameon=False)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    # one column per location (its directions below each other)
+    fig.legend(handles, labels, loc="upper center", ncol=max(1, len(locs)), fontsize=8,
+               frameon=False, title="Sperling Wz and weighted r.m.s.: location, direction",
+               title_fontsize=8)
+    rows = -(-len(labels) // max(1, len(locs)))
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.022 * (rows + 1.5)))
     return fig
 
 
@@ -998,7 +1012,6 @@ def third_octave_table(
     return df
 
 
-@_plain_text
 def third_octave_at_speed(
     ds: xr.Dataset,
     speed_kmh: float | None = None,
@@ -1040,7 +1053,8 @@ def third_octave_at_speed(
         ax.set_xlabel("one-third-octave band centre [Hz]")
         ax.set_ylabel("r.m.s. acceleration [m/s²]")
         ax.set_title(
-            f"{_DIRECTION_WORD.get(d, d)}, {a['location']}, {a['speed_kmh']:g} km/h", fontsize=9
+            f"{_DIRECTION_WORD.get(d, d)}, {_tx(a['location'])}, {a['speed_kmh']:g} km/h",
+            fontsize=9,
         )
         ax.grid(True, which="both", alpha=0.25)
     handles: dict = {}

@@ -701,10 +701,16 @@ def sweep_report(
         if veh is not None:
             frf = embed(
                 "transmissibility",
-                F.transmissibility(veh, worst["speed_kmh"]),
+                F.transmissibility(
+                    veh,
+                    worst["speed_kmh"],
+                    frequency=np.geomspace(0.1, max(float(ds.frequency.max()), 0.2), 700),
+                ),
                 f"Carbody centre acceleration per unit irregularity at {worst['speed_kmh']:g} "
-                "km/h (the worst speed): the vehicle's filter between track and floor, wheel "
-                "delays included.",
+                "km/h (the worst speed), every input → output path that is not zero (the "
+                "roll-coupled cross-level → lateral path included), up to the sweep's highest "
+                "frequency: the vehicle's filter between track and floor, wheel delays "
+                "included.",
             )
         else:
             frf = _para("No vehicle: no transmissibility.", "warn")

@@ -115,5 +115,12 @@ def test_user_names_with_mathtext_are_drawn_as_text(good_sweep):
     from rideq.report import figures
 
     ds = good_sweep.assign_coords(location=["$\\undefinedmacro{$", "centre", "rear"])
-    fig = figures.comfort_vs_speed(ds)
-    fig.canvas.draw()  # laying out the legend parsed the name as mathtext
+    for fig in (
+        figures.comfort_vs_speed(ds),
+        figures.psd_at_speeds(ds),
+        figures.psd_with_iso2631(ds, location="$\\undefinedmacro{$"),
+        figures.third_octave_at_speed(ds, location="$\\undefinedmacro{$"),
+    ):
+        fig.canvas.draw()  # laying out a label used to parse the name as mathtext
+        texts = [t.get_text() for t in fig.findobj(lambda a: hasattr(a, "get_text"))]
+        assert any("undefinedmacro" in t for t in texts)

@@ -163,10 +163,53 @@ def test_psd_with_iso2631_levels_are_boundary_squared_over_bandwidth(default_swe
 
 def test_transmissibility_tends_to_rigid_body_at_low_frequency():
     fig = F.transmissibility("shinkansen100", 200.0, frequency=np.array([0.02, 0.03, 5.0]))
-    line = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "centre z per unit vertical"]
+    line = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "vertical → centre vertical"]
     y = line[0].get_ydata()
     # a unit vertical irregularity far longer than the car lifts it whole: |H| -> (2 pi f)^2
     np.testing.assert_allclose(y[:2], (2 * np.pi * np.array([0.02, 0.03])) ** 2, rtol=0.02)
+
+
+@pytest.mark.parametrize("name", ["icf_gs", "shinkansen100"])
+def test_transmissibility_draws_every_non_zero_path_and_only_those(name):
+    """Counted against the engine's FRFs: the roll-coupled cross-level -> lateral path of
+    the coach (720 (m/s²)/m at the centre) was missing and two legend entries were zero."""
+    from rideq.response import frequency_response
+
+    veh = rideq.load_vehicle(name)
+    f = np.geomspace(0.1, 80.0, 300)
+    resp = frequency_response(veh.assemble(100 / 3.6), f)
+    lin = veh.assemble(100 / 3.6)
+    cols = [j for j, n in enumerate(lin.output_names) if n.split(".")[-2:-1] == ["centre"]]
+    expected = sum(np.abs(h[:, j]).max() > 0 for h in resp.values() for j in cols)
+    fig = F.transmissibility(veh, 100.0, frequency=f)
+    drawn = [ln for ln in fig.axes[0].get_lines() if not ln.get_label().startswith("_")]
+    assert len(drawn) == expected
+    assert all(np.max(ln.get_ydata()) > 0 for ln in drawn)
+    assert fig.axes[0].get_xlim()[1] >= 80.0
+    if name == "icf_gs":
+        assert any(ln.get_label() == "cross_level → centre lateral" for ln in drawn)
+
+
+def test_displacement_transmissibility_is_one_for_long_waves():
+    f = np.array([0.02, 0.03, 5.0])
+    fig = F.transmissibility("shinkansen100", 200.0, frequency=f, quantity="displacement")
+    (ln,) = [x for x in fig.axes[0].get_lines() if x.get_label() == "vertical → centre vertical"]
+    np.testing.assert_allclose(ln.get_ydata()[:2], 1.0, rtol=0.02)
+
+
+def test_psd_against_iso_boundaries_spans_at_most_eight_decades(default_sweep):
+    fig = F.psd_with_iso2631(default_sweep)
+    for ax in fig.axes:
+        lo, hi = ax.get_ylim()
+        assert hi / lo <= 10**8.5
+
+
+def test_comfort_figure_has_one_n_mv_line_per_location(default_sweep):
+    fig = F.comfort_vs_speed(default_sweep)
+    ax = fig.axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == [str(x) for x in default_sweep.location.values]
+    assert not any(", " in lab for lab in labels)  # N_MV is not per direction
 
 
 def test_every_figure_has_one_legend(default_sweep):
@@ -177,6 +220,7 @@ def test_every_figure_has_one_legend(default_sweep):
         F.comfort_vs_speed(default_sweep),
         F.third_octave_at_speed(default_sweep),
     ]
-    for fig in figs:
+    for k, fig in enumerate(figs):
         n = len(fig.legends) + sum(ax.get_legend() is not None for ax in fig.axes)
-        assert n == 1, fig
+        # the comfort figure: N_MV's own (locations) and the per-axis panels' one
+        assert n == (2 if k == 3 else 1), fig
