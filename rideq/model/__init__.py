@@ -6,7 +6,7 @@
 from .assembler import Model
 from .beam import free_free_curvature, free_free_frequency, free_free_root, free_free_shape
 from .bodies import RIGID_DOFS, Body, Mode, beam_mode, tabulated_mode
-from .creep import LATERAL_GAINS, KalkerCreep, add_rail_node, without_creep
+from .creep import LATERAL_GAINS, KalkerCreep, RailNode, add_rail_node, without_creep
 from .elements import Contact, Element, Point, PointMass, SpringDamper
 from .system import LinearSystem, ModelError
 
@@ -23,6 +23,7 @@ __all__ = [
     "PointMass",
     "Contact",
     "KalkerCreep",
+    "RailNode",
     "add_rail_node",
     "without_creep",
     "LATERAL_GAINS",

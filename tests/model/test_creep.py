@@ -3,7 +3,16 @@
 import numpy as np
 import pytest
 
-from rideq.model import Body, KalkerCreep, Model, SpringDamper, add_rail_node, without_creep
+from rideq.model import (
+    LATERAL_GAINS,
+    Body,
+    Contact,
+    KalkerCreep,
+    Model,
+    SpringDamper,
+    add_rail_node,
+    without_creep,
+)
 
 A, R0, LAM = 0.871, 0.4575, 0.15
 F11, F12, F22, F33 = 7.5848e6, 1.5334e4, 61.56, 8.6605e6
@@ -69,17 +78,109 @@ def test_matrices_match_classical_wheelset_equations():
     assert not lin.symmetric
 
 
-def test_rail_moving_with_the_wheelset_gives_no_force():
-    """Alignment enters creep exactly like −y: Bk·1 = K·e_y and Bc·1 = C·e_y."""
-    lin = wheelset(30.0, axle_load=1e5, f12=F12, f22=F22).assemble(30.0)
-    iy = lin.dofs.index("ws.y")
+def rigid_motion_residual(lin, model, theta=0.0, shift=0.0):
+    """Generalised force K q + C q̇ − Bk r − Bc ṙ of a rigid rotation θ / shift of all.
+
+    Track and vehicle turned together about z by θ and shifted by ``shift``:
+    alignment e = θx + shift, every body's (and rail node's) y = θx_body + shift,
+    yaw = θ, nothing deformed; at speed V, ẏ = ė = θV and q̈ = 0.  Returns the
+    residual and, per row, the round-off bound γ_n Σ|terms| (Higham, *Accuracy
+    and Stability of Numerical Algorithms*, 2002, §3.1: a sum of n terms has
+    error ≤ n·eps·Σ|terms|; 2n: as many roundings again in the assembled entries).
+    """
+    V = lin.speed
+    q, qd = np.zeros(lin.n), np.zeros(lin.n)
+    for i, name in enumerate(lin.dofs):
+        body, dof = name.split(".")
+        if dof == "y":
+            q[i], qd[i] = theta * model.bodies[body].position[0] + shift, theta * V
+        elif dof == "yaw":
+            q[i] = theta
+    r, rd = np.zeros(len(lin.inputs)), np.zeros(len(lin.inputs))
+    for j, (w, kind) in enumerate(lin.inputs):
+        if kind == "alignment":
+            r[j], rd[j] = theta * lin.wheel_positions[w - 1] + shift, theta * V
+    terms = np.hstack([lin.K * q, lin.C * qd, -lin.Bk * r, -lin.Bc * rd])
+    n = np.count_nonzero(terms, axis=1)
+    return terms.sum(axis=1), 2 * n * np.finfo(float).eps * np.abs(terms).sum(axis=1)
+
+
+def free_wheelset(x0, axle_load, f12, f22, roll_spin, rail_mass):
+    """A free wheelset (y, z, roll, yaw) at x0 on vertical contacts, optional rail nodes."""
+    m = Model("free wheelset")
+    m.add_body(Body("ws", 1487.0, ("y", "z", "roll", "yaw"), {"roll": 1181.0, "yaw": 1181.0},
+                    (x0, 0.0, 0.0)))
+    m.add_wheel(1, x0)
+    rails = {}
+    for side, s in (("left", 1.0), ("right", -1.0)):
+        m.add(Contact(m.point("ws", x0, s * A, -R0), "z", 1e7, 1e4, 1,
+                      {"vertical": 1.0, "cross_level": 0.5 * s}))
+        if rail_mass is not None:
+            rails[side] = add_rail_node(m, f"rail_{side}", x0, s * A, -R0, rail_mass, 1.3e7,
+                                        7e3, 1, LATERAL_GAINS[side])
+    m.add(KalkerCreep(m.point("ws", x0, A, -R0), m.point("ws", x0, -A, -R0), 1, R0, LAM, F11,
+                      f12, F22 if f22 else 0.0, F33, axle_load=axle_load, roll_spin=roll_spin,
+                      rail_left=rails.get("left"), rail_right=rails.get("right")))
+    return m
+
+
+@pytest.mark.parametrize("rail_mass", [None, 100.0])
+@pytest.mark.parametrize("axle_load", [0.0, 1.2e5])
+@pytest.mark.parametrize("spin", [False, True])
+def test_rigid_rotation_and_shift_of_track_and_wheelset_give_no_force(rail_mass, axle_load,
+                                                                       spin):
+    """The rail's geometry is not motion: turning track and wheelset together leaves no force.
+
+    The old creepage ḋ/V − ψ (rail geometry rate with the absolute yaw) left −2f11θ on y.
+    """
+    m = free_wheelset(2.5, axle_load, F12 if spin else 0.0, spin, spin, rail_mass)
+    for V in (5.0, 30.0):
+        lin = m.assemble(V)
+        for theta, shift in ((1e-3, 0.0), (0.0, 1e-3), (1e-3, -2e-3)):
+            R, tol = rigid_motion_residual(lin, m, theta, shift)
+            assert np.all(np.abs(R) <= tol), (lin.dofs, R, tol)
+        # the check has teeth: a relative yaw of the wheelset alone is resisted
+        q = np.zeros(lin.n)
+        q[lin.dofs.index("ws.yaw")] = 1e-3
+        assert abs((lin.K @ q)[lin.dofs.index("ws.y")]) == pytest.approx(2 * F11 * 1e-3)
+
+
+def test_alignment_input_in_closed_form():
+    """Rigid rail, absolute coordinates: ξy = ẏ/V − ψ carries no input; alignment enters
+    through the contact position d = y − e (rolling radius, gravitational stiffness) and
+    the rail direction e′ = ė/V of the gravitational yaw moment Wλa(ψ − e′)."""
+    V, W = 30.0, 1.2e5
+    lin = wheelset(V, axle_load=W, f12=F12, f22=F22).assemble(V)
+    iy, ip = lin.dofs.index("ws.y"), lin.dofs.index("ws.yaw")
     j = lin.inputs.index((1, "alignment"))
-    np.testing.assert_allclose(lin.Bk[:, j], lin.K[:, iy], rtol=1e-12, atol=1e-6)
-    np.testing.assert_allclose(lin.Bc[:, j], lin.C[:, iy], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(lin.Bk[:, j], lin.K[:, iy], rtol=1e-12, atol=1e-6)  # rigid shift
+    assert lin.Bk[iy, j] == pytest.approx(W * LAM / A, rel=1e-12)
+    assert lin.Bk[ip, j] == pytest.approx(2 * F33 * A * LAM / R0, rel=1e-12)
+    assert lin.Bc[iy, j] == 0.0
+    assert lin.Bc[ip, j] == pytest.approx(-W * LAM * A / V, rel=1e-12)
     # gauge widening is mirror-symmetric: no net force or yaw moment on the wheelset
     if (1, "gauge") in lin.inputs:
         g = lin.inputs.index((1, "gauge"))
         assert np.max(np.abs(lin.Bk[:, g])) < 1e-6 and np.max(np.abs(lin.Bc[:, g])) < 1e-9
+
+
+def test_stiff_series_track_tends_to_the_rigid_rail():
+    """Rail node with k → ∞: the node follows the geometry, ẇ → 0, and the wheelset's
+    response to alignment tends to that on a rigid rail (as O(k_creep/k_track))."""
+    from rideq.response import frequency_response
+
+    V = 30.0
+    f = np.array([0.5, 2.0, 5.0])
+    rigid = wheelset(V, axle_load=1.2e5, f12=F12, f22=F22, springs=(2e6, 4e6)).assemble(V)
+    Hr = frequency_response(rigid, f, "displacement", rows=np.eye(rigid.n))["alignment"]
+    err = []
+    for kt in (1e10, 1e11):
+        m = wheelset(V, axle_load=1.2e5, f12=F12, f22=F22, springs=(2e6, 4e6), rail_mass=1.0,
+                     track_k=kt, track_c=0.0)
+        lin = m.assemble(V)
+        Hs = frequency_response(lin, f, "displacement", rows=np.eye(lin.n)[:2])["alignment"]
+        err.append(np.max(np.abs(Hs - Hr)) / np.max(np.abs(Hr)))
+    assert err[1] < 0.2 * err[0] and err[1] < 1e-3
 
 
 def test_creep_damping_scales_with_inverse_speed_and_stiffness_does_not():
