@@ -337,3 +337,31 @@ def test_rigid_rotation_and_shift_of_track_and_coach_give_no_force(name, lateral
     q[[lin.dofs.index(f"wheelset{j}.yaw") for j in (1, 2, 3, 4)]] = 1e-3
     f = lin.K @ q
     assert f[lin.dofs.index("wheelset1.y")] == pytest.approx(-2 * base.params["f11"] * 1e-3)
+
+
+@pytest.mark.parametrize("name", ["icf_gs", "rajdhani"])
+@pytest.mark.parametrize("lateral_track", [0, 1])
+def test_lateral_psd_against_an_independent_absolute_coordinate_model(name, lateral_track):
+    """Issue 19: rideq's lateral floor PSDs (c.g., centre, front; German low; 50/80/110 km/h)
+    against tests/vehicles/coach_absolute.py, written from the data file without rideq's
+    assembler: r.m.s. within 1 % (they agree to round-off; before the creepage fix rideq
+    was 1.11-1.26x the independent model in the literal reading)."""
+    from coach_absolute import AbsoluteCoach, file_params
+
+    from rideq.speedsweep import input_psd
+
+    veh = load_vehicle(name).with_changes(lateral_track=lateral_track)
+    indep = AbsoluteCoach(file_params(veh.path), lateral_track)
+    trk = rideq.load_track("german-low")
+    f = np.arange(0.2, 25.0 + 1e-9, 0.02)
+    h, lb = veh.params["h_floor"], veh.params["lb"]
+    points = {"cg": (0.0, 0.0), "centre": (0.0, h), "front": (lb, h)}
+    kmh = [50.0, 80.0, 110.0]
+    ds = rideq.sweep(veh, trk, speed_kmh=kmh, frequency=f, locations=list(points))
+    for k, v in enumerate(kmh):
+        V = v / 3.6
+        ref = indep.lateral_psd(lambda kind, ff, V=V: input_psd(trk, kind, ff, V), f, V, points)
+        for loc, g in ref.items():
+            rms_ref = np.sqrt(np.trapezoid(g, f))
+            rms = float(ds.rms.isel(speed=k).sel(location=loc, direction="y"))
+            assert rms == pytest.approx(rms_ref, rel=0.01), (v, loc)
