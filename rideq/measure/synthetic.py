@@ -5,14 +5,17 @@ that has one effect of the library switched on (or none), adds sensor noise,
 anti-alias filters and decimates to the output rate, like a data-acquisition
 chain: simulate at ``oversample × fs``, add white noise, a single-pass
 linear-phase FIR low-pass (``scipy.signal.decimate``, ``zero_phase=False``)
-and keep every ``oversample``-th sample.  :func:`write_measurement` stores the
-docs/design.md §5 time-series CSV and a sidecar that declares only what a user would
-know (vehicle, track, speed, position, direction) — never the effect.
+and keep every ``oversample``-th sample.  The track input — profile synthesis,
+the cross-level angle → rail-height conversion, periodic and per-wheel
+components — is :func:`rideq.simulate.simulate`'s, given the effect-modified
+track.  :meth:`SyntheticRecord.write` stores the docs/design.md §5 time-series
+CSV and a sidecar through :func:`rideq.measure.io.write_measurement`, declaring
+only what a user would know (vehicle, track, speed, position, direction) —
+never the effect.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,11 +23,10 @@ import numpy as np
 from scipy import signal
 
 from ..errors import InputError
-from ..simulate import ProfileWithPeriodic, simulate
-from ..track import synthesize_profile
+from ..simulate import simulate
 from ..vehicles.effects import apply_effect
 
-__all__ = ["SyntheticRecord", "synthetic_measurement", "write_measurement"]
+__all__ = ["SyntheticRecord", "synthetic_measurement"]
 
 
 @dataclass
@@ -41,6 +43,30 @@ class SyntheticRecord:
     track: str
     truth: dict
     floor: np.ndarray | None = None
+
+    def sidecar(self, notes: str = "") -> dict:
+        """The sidecar keys a user would know (vehicle, track, speed, position,
+        direction, notes) — never the effect."""
+        return {
+            "vehicle": self.vehicle,
+            "track": self.track,
+            "speed_kmh": float(self.speed_kmh),
+            "position_m": float(self.position_m),
+            "direction": self.direction,
+            "notes": notes or "synthetic record made by rideq",
+        }
+
+    def write(self, path: str | Path, notes: str = "", values: np.ndarray | None = None) -> Path:
+        """Write the record as a measurement CSV and sidecar with the one writer,
+        :func:`rideq.measure.io.write_measurement` (atomic).
+
+        ``values`` replaces the record's samples (e.g. ``record.floor``)."""
+        from .io import write_measurement
+
+        vals = self.values if values is None else values
+        return write_measurement(
+            path, self.time, {self.direction: vals}, self.sidecar(notes), fmt="%.5e"
+        )
 
 
 def synthetic_measurement(
@@ -93,30 +119,11 @@ def synthetic_measurement(
     z = veh.floor_height()
     lin = veh.assemble(V, {"sensor": (position_m, lateral_offset_m, z)})
     name = out or f"{veh.family.carbody}.sensor.{direction}"
-    base = trk.without_periodic()
-    spread = float(np.ptp(lin.wheel_positions))
-    length = V * (duration + 120.0) + spread + 50.0
-    lam_min = float(min(base.wavelength_limits))
-    profiles = {}
-    for i, kind in enumerate(lin.kinds):
-        prof = synthesize_profile(base, kind, length, lam_min / 16.0, seed=seed * 1000 + i)
-        periodic = [c for c in trk.periodic if c.kind == kind]
-        if periodic:
-            phases = rng.uniform(0, 2 * math.pi, len(periodic))
-            prof = ProfileWithPeriodic(prof, periodic, phases)
-        profiles[kind] = prof
     floor_name = f"{veh.family.carbody}.sensor.{direction}"
     names = [name] + ([floor_name] if record_floor and floor_name != name else [])
-    sim = simulate(
-        lin,
-        profiles,
-        duration + 1.0,
-        fs * oversample,
-        outputs=names,
-        seed=seed,
-        start=float(np.max(lin.wheel_positions) - np.min(lin.wheel_positions)) + 1.0,
-        wheel_inputs=trk.wheel_periodic,
-    )
+    # the simulator owns the profile assembly: synthesis per type, the angle →
+    # rail-height conversion (2b·φ), periodic and per-wheel components
+    sim = simulate(lin, trk, duration + 1.0, fs * oversample, outputs=names, seed=seed)
     n = int(round(duration * fs))
 
     def acquire(raw):
@@ -142,28 +149,7 @@ def synthetic_measurement(
         float(position_m),
         direction,
         vehicle.name,
-        getattr(base, "name", str(base)),
+        getattr(trk, "name", str(trk)),
         truth,
         floor,
     )
-
-
-def write_measurement(
-    record: SyntheticRecord, path: str | Path, notes: str = "", values: np.ndarray | None = None
-) -> Path:
-    """Write the docs/design.md §5 CSV and its sidecar (declared data only; atomic)
-    through :func:`rideq.measure.io.write_measurement`.
-
-    ``values`` replaces the record's samples (e.g. ``record.floor``)."""
-    from .io import write_measurement as write
-
-    vals = record.values if values is None else values
-    side = {
-        "vehicle": record.vehicle,
-        "track": record.track,
-        "speed_kmh": float(record.speed_kmh),
-        "position_m": float(record.position_m),
-        "direction": record.direction,
-        "notes": notes or "synthetic record made by rideq",
-    }
-    return write(path, record.time, {record.direction: vals}, side, fmt="%.5e")

@@ -19,11 +19,9 @@ q̈ = M⁻¹(B_k r + B_c ṙ − C q̇ − K q), never from finite differences.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -298,60 +296,6 @@ class Simulation:
         return pd.DataFrame(
             self.values.T, index=pd.Index(self.time, name="time_s"), columns=list(self.output_names)
         )
-
-    def to_csv(
-        self,
-        path: str | os.PathLike,
-        az: str | None = None,
-        ay: str | None = None,
-        ax: str | None = None,
-        sidecar: Mapping[str, Any] | None = None,
-    ) -> Path:
-        """Write an acceleration record as a rideq time-series measurement CSV.
-
-        The file has the columns ``time_s,az_m_s2[,ay_m_s2][,ax_m_s2]``
-        (DESIGN §8).  It is written to a temporary file in the same folder and
-        renamed, so a failed write leaves no partial file.
-
-        Parameters
-        ----------
-        path : the CSV file to write
-        az, ay, ax : output names for the vertical, lateral and longitudinal
-            columns.  ``az`` defaults to the only output, or the only output
-            whose name ends in ``".z"``.
-        sidecar : if given, also write the TOML sidecar (same stem, ``.toml``)
-            with these keys (``vehicle``, ``track``, ``position_m``,
-            ``direction``, …) plus ``speed_kmh`` and provenance ``notes``
-            unless given.
-
-        Returns
-        -------
-        The path written.
-        """
-        if self.quantity != "acceleration":
-            raise ValueError(
-                f"a measurement CSV holds accelerations, this record holds {self.quantity}"
-            )
-        if az is None:
-            cands = [n for n in self.output_names if n.endswith(".z")]
-            if len(self.output_names) == 1:
-                az = self.output_names[0]
-            elif len(cands) == 1:
-                az = cands[0]
-            else:
-                raise ValueError(f"say which output is az; outputs are {list(self.output_names)}")
-        from rideq.measure.io import write_measurement
-
-        chans = {d: self[n] for d, n in (("z", az), ("y", ay), ("x", ax)) if n}
-        keys = None
-        if sidecar is not None:
-            keys = {"speed_kmh": self.speed * 3.6, **dict(sidecar)}
-            keys.setdefault(
-                "notes",
-                "synthetic measurement: rideq.simulate, "
-                + ", ".join(f"{k}={_attr(v)}" for k, v in self.meta.items()),
-            )
-        return write_measurement(path, self.time, chans, keys)
 
 
 def _attr(v: Any) -> Any:

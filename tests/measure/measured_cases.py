@@ -58,7 +58,7 @@ TOLERANCE = {"frequency_hz": ("rel", 0.10), "mass_kg": ("rel", 0.35),
 
 def make(names=None) -> None:
     import rideq
-    from rideq.measure.synthetic import synthetic_measurement, write_measurement
+    from rideq.measure.synthetic import synthetic_measurement
 
     DATA.mkdir(parents=True, exist_ok=True)
     for name, (veh, trk, v, x, eff, params, seed) in CASES.items():
@@ -67,10 +67,10 @@ def make(names=None) -> None:
         rec = synthetic_measurement(rideq.load_vehicle(veh), rideq.load_track(trk), v, x,
                                     effect=eff, params=params, duration=300.0, seed=seed,
                                     record_floor=name == SEAT_FLOOR_PAIR)
-        write_measurement(rec, DATA / f"{name}.csv")
+        rec.write(DATA / f"{name}.csv")
         if rec.floor is not None:
-            write_measurement(rec, DATA / f"{name}_floor.csv", values=rec.floor,
-                              notes="floor sensor under the seat sensor of the paired record")
+            rec.write(DATA / f"{name}_floor.csv", values=rec.floor,
+                      notes="floor sensor under the seat sensor of the paired record")
         print("wrote", name)
 
 

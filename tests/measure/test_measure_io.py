@@ -148,3 +148,28 @@ def test_rows_keep_their_file_lines_across_blank_lines(tmp_path):
     )
     assert header == ("time_s", "az_m_s2") and lines.tolist() == [4, 6, 7]
     assert values[:, 1].tolist() == [1.0, 2.0, 3.0]
+
+
+def test_a_simulated_record_written_with_the_one_writer_reads_back(tmp_path):
+    """rideq.measure.io.write_measurement is the one writer of the format (issue 20 item 3):
+    a Simulation's outputs and a sidecar go through it and read back exactly."""
+    import rideq
+    from rideq.measure.io import write_measurement
+    from rideq.simulate import simulate
+
+    veh = rideq.load_vehicle("shinkansen100")
+    lin = veh.assemble(200 / 3.6, ["front", "centre"])
+    sim = simulate(lin, rideq.load_track("german-low"), 2.0, 64.0, seed=1,
+                   outputs=["carbody.front.z", "carbody.centre.z"])
+    chans = {"z": sim["carbody.front.z"], "y": sim["carbody.centre.z"]}
+    side = {"vehicle": veh.name, "speed_kmh": 200.0, "position_m": 8.75, "direction": "z"}
+    path = write_measurement(tmp_path / "run.csv", sim.time, chans, side)
+    assert path.read_text().splitlines()[0] == "time_s,az_m_s2,ay_m_s2"
+    ts = read_time_series(path)
+    np.testing.assert_allclose(ts.time, sim.time, atol=1e-12)
+    for d, v in chans.items():
+        np.testing.assert_allclose(ts.channels[d], v, rtol=1e-8, atol=1e-15)
+    assert ts.meta.vehicle == veh.name and ts.meta.speed_kmh == 200.0
+    with pytest.raises(InputError, match="channels"):
+        write_measurement(tmp_path / "bad.csv", sim.time, {"q": chans["z"]})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.toml"]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 
 import numpy as np
 import pytest
@@ -261,34 +260,21 @@ def test_dataset_and_frame_carry_units(helpers):
         sim["nope"]
 
 
-def test_to_csv_writes_the_measurement_format(helpers, tmp_path):
-    lin = helpers.beam(speed=30.0)
-    prof = helpers.HarmonicProfile(1e-3, 8.0, 3000.0)
-    sim = simulate(lin, {"vertical": prof}, 2.0, 64.0, settle=2.0)
-    path = sim.to_csv(
-        tmp_path / "run.csv",
-        az="beam.centre.z",
-        sidecar={"vehicle": "test beam", "position_m": 0.0, "direction": "z"},
+def test_simulate_writes_no_files_and_imports_no_measurement_code():
+    """Issue 20 item 3: rideq.measure.io owns the measurement format; the simulator is
+    below it (a Simulation is written with rideq.measure.io.write_measurement)."""
+    import subprocess
+    import sys
+
+    from rideq.simulate import Simulation
+
+    assert not hasattr(Simulation, "to_csv")
+    code = (
+        "import sys, rideq.simulate; "
+        "print(sorted(m for m in sys.modules if m.startswith('rideq.measure')))"
     )
-    lines = path.read_text().splitlines()
-    assert lines[0] == "time_s,az_m_s2"
-    data = np.loadtxt(path, delimiter=",", skiprows=1)
-    np.testing.assert_allclose(data[:, 0], sim.time, atol=1e-12)
-    np.testing.assert_allclose(data[:, 1], sim["beam.centre.z"], rtol=1e-8, atol=1e-12)
-    meta = tomllib.loads((tmp_path / "run.toml").read_text())
-    assert meta["speed_kmh"] == pytest.approx(108.0)
-    assert meta["vehicle"] == "test beam" and meta["direction"] == "z"
-    assert "rideq.simulate" in meta["notes"]
-    # az is ambiguous with three ".z" outputs; nothing is written on error
-    with pytest.raises(ValueError, match="az"):
-        sim.to_csv(tmp_path / "other.csv")
-    disp = simulate(lin, {"vertical": prof}, 2.0, 64.0, settle=2.0, quantity="displacement")
-    with pytest.raises(ValueError, match="accelerations"):
-        disp.to_csv(tmp_path / "other.csv", az="beam.centre.z")
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.toml"]
-    # three columns
-    sim.to_csv(tmp_path / "three.csv", az="beam.centre.z", ay="beam.front.z", ax="beam.rear.z")
-    assert (tmp_path / "three.csv").read_text().splitlines()[0] == "time_s,az_m_s2,ay_m_s2,ax_m_s2"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
 
 
 def test_result_does_not_depend_on_the_integration_block(helpers, monkeypatch):
