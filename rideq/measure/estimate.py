@@ -2,7 +2,9 @@
 
 Welch's method (Hann windows, 50 % overlap by default, mean removal per
 segment, one-sided density) with the equivalent degrees of freedom ν of the
-averaged periodogram and χ² confidence intervals.  :func:`expected_welch`
+averaged periodogram and χ² confidence intervals: :func:`welch`, rideq's one
+Welch estimator, defined in :mod:`rideq.simulate.spectral` (which the
+simulator's records use too) and re-exported here.  :func:`expected_welch`
 puts a model PSD through the *same* estimator — the true PSD smeared by the
 window's spectral kernel — so model and measurement are compared like with
 like (docs/design.md §7: a Welch PSD of a sharp, lightly damped peak is biased
@@ -14,13 +16,12 @@ References: Welch (1967); Bendat & Piersol, *Random Data*, 4th ed., §11.5
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy import signal, stats
+from scipy import signal
 
-from ..errors import InputError
+from ..simulate.spectral import WelchEstimate, equivalent_dof, welch
 
 __all__ = [
     "WelchEstimate",
@@ -31,117 +32,6 @@ __all__ = [
     "expected_bands",
     "band_edges",
 ]
-
-
-@dataclass(frozen=True)
-class WelchEstimate:
-    """A Welch PSD estimate.
-
-    Attributes
-    ----------
-    frequency : line frequencies k·fs/nperseg [Hz]
-    psd : one-sided PSD [unit²/Hz]
-    dof : equivalent degrees of freedom ν of every line (0 and Nyquist lines: ν/2) [-]
-    fs : sample rate [Hz]
-    nperseg, noverlap : segment length and overlap [samples]
-    segments : number of averaged segments
-    window : window name
-    """
-
-    frequency: np.ndarray
-    psd: np.ndarray
-    dof: np.ndarray
-    fs: float
-    nperseg: int
-    noverlap: int
-    segments: int
-    window: str = "hann"
-
-    @property
-    def resolution(self) -> float:
-        """Line spacing fs/nperseg [Hz] (median spacing for a given PSD)."""
-        if self.nperseg > 0:
-            return self.fs / self.nperseg
-        return float(np.median(np.diff(self.frequency))) if self.frequency.size > 1 else 1.0
-
-    @property
-    def is_bands(self) -> bool:
-        """True for one-third-octave band powers (``psd`` holds r.m.s.² per band)."""
-        return self.window == "bands"
-
-    def confidence(self, level: float = 0.90) -> tuple[np.ndarray, np.ndarray]:
-        """χ² confidence interval (lower, upper) of the true PSD at each line."""
-        a = (1 - level) / 2
-        nu = self.dof
-        return nu * self.psd / stats.chi2.ppf(1 - a, nu), nu * self.psd / stats.chi2.ppf(a, nu)
-
-    def db_sigma(self) -> np.ndarray:
-        """Standard deviation of 10·log10 of the estimate, ≈ 4.343·√(2/ν) [dB]."""
-        return 10 / np.log(10) * np.sqrt(2.0 / self.dof)
-
-
-def equivalent_dof(window: np.ndarray, step: int, segments: int) -> float:
-    """Equivalent degrees of freedom of a Welch average of overlapping segments.
-
-    ν = 2K / (1 + 2 Σ_{j=1}^{K−1} (1 − j/K) ρ_j²),  ρ_j = Σ w[n] w[n + jS] / Σ w²
-    (Welch 1967; Bendat & Piersol §11.5.2), K segments, step S samples.
-    """
-    w2 = np.sum(window**2)
-    n = window.size
-    acc = 0.0
-    for j in range(1, segments):
-        lag = j * step
-        if lag >= n:
-            break
-        rho = np.sum(window[: n - lag] * window[lag:]) / w2
-        acc += (1 - j / segments) * rho**2
-    return 2 * segments / (1 + 2 * acc)
-
-
-def welch(
-    x: np.ndarray, fs: float, segment_s: float = 8.0, overlap: float = 0.5, window: str = "hann"
-) -> WelchEstimate:
-    """Welch PSD of a record with its degrees of freedom.
-
-    Parameters
-    ----------
-    x : samples (mean removed per segment) [unit]
-    fs : sample rate [Hz]
-    segment_s : segment length [s] (resolution 1/segment_s Hz)
-    overlap : fraction of overlap between segments [-]
-    window : scipy window name
-    """
-    x = np.asarray(x, dtype=float)
-    if not (np.isfinite(fs) and fs > 0):
-        raise InputError(f"sample rate must be positive, got {fs!r} Hz")
-    nper = int(round(segment_s * fs))
-    if nper < 16:
-        raise InputError(f"segment of {segment_s} s at {fs} Hz is too short (< 16 samples)")
-    if x.size < nper:
-        raise InputError(
-            f"record of {x.size / fs:.1f} s is shorter than one {segment_s:g}-s segment"
-        )
-    if not 0 <= overlap < 1:
-        raise InputError(f"overlap must be in [0, 1), got {overlap!r}")
-    nover = int(round(overlap * nper))
-    f, p = signal.welch(
-        x,
-        fs,
-        window=window,
-        nperseg=nper,
-        noverlap=nover,
-        detrend="constant",
-        scaling="density",
-        return_onesided=True,
-    )
-    step = nper - nover
-    k = 1 + (x.size - nper) // step
-    nu = equivalent_dof(signal.get_window(window, nper), step, k)
-    dof = np.full(f.shape, nu)
-    dof[0] = nu / 2  # the mean line is real: half the degrees of freedom
-    if nper % 2 == 0:
-        dof[-1] = nu / 2  # so is the Nyquist line
-    return WelchEstimate(f, p, dof, float(fs), nper, nover, k, window)
 
 
 def kernel(offsets: np.ndarray, nperseg: int, fs: float, window: str = "hann") -> np.ndarray:

@@ -1,20 +1,153 @@
 """Spectral estimates of simulated (or measured) time series.
 
-These are the estimators the time-domain cross-check uses; they are kept
-small and explicit so the comparison with the frequency-domain engine is
-like with like.
+:func:`welch` is rideq's one Welch estimator, with the equivalent degrees of
+freedom of the average (Welch 1967; Bendat & Piersol, *Random Data*, 4th ed.,
+§11.5): the simulator's records (:func:`welch_psd`, ``Simulation.welch``) and
+the measurements (:mod:`rideq.measure.estimate` re-exports it) use it alike,
+so that model and records are compared like with like.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy import signal, stats
 from scipy.integrate import trapezoid
-from scipy.signal import welch
 
-__all__ = ["welch_psd", "band_rms", "psd_rms"]
+from rideq.errors import InputError
+
+__all__ = ["WelchEstimate", "welch", "equivalent_dof", "welch_psd", "band_rms", "psd_rms"]
+
+
+@dataclass(frozen=True)
+class WelchEstimate:
+    """A Welch PSD estimate.
+
+    Attributes
+    ----------
+    frequency : line frequencies k·fs/nperseg [Hz]
+    psd : one-sided PSD [unit²/Hz]
+    dof : equivalent degrees of freedom ν of every line (0 and Nyquist lines: ν/2) [-]
+    fs : sample rate [Hz]
+    nperseg, noverlap : segment length and overlap [samples]
+    segments : number of averaged segments
+    window : window name
+    """
+
+    frequency: np.ndarray
+    psd: np.ndarray
+    dof: np.ndarray
+    fs: float
+    nperseg: int
+    noverlap: int
+    segments: int
+    window: str = "hann"
+
+    @property
+    def resolution(self) -> float:
+        """Line spacing fs/nperseg [Hz] (median spacing for a given PSD)."""
+        if self.nperseg > 0:
+            return self.fs / self.nperseg
+        return float(np.median(np.diff(self.frequency))) if self.frequency.size > 1 else 1.0
+
+    @property
+    def is_bands(self) -> bool:
+        """True for one-third-octave band powers (``psd`` holds r.m.s.² per band)."""
+        return self.window == "bands"
+
+    def confidence(self, level: float = 0.90) -> tuple[np.ndarray, np.ndarray]:
+        """χ² confidence interval (lower, upper) of the true PSD at each line."""
+        a = (1 - level) / 2
+        nu = self.dof
+        return nu * self.psd / stats.chi2.ppf(1 - a, nu), nu * self.psd / stats.chi2.ppf(a, nu)
+
+    def db_sigma(self) -> np.ndarray:
+        """Standard deviation of 10·log10 of the estimate, ≈ 4.343·√(2/ν) [dB]."""
+        return 10 / np.log(10) * np.sqrt(2.0 / self.dof)
+
+
+def equivalent_dof(window: np.ndarray, step: int, segments: int) -> float:
+    """Equivalent degrees of freedom of a Welch average of overlapping segments.
+
+    ν = 2K / (1 + 2 Σ_{j=1}^{K−1} (1 − j/K) ρ_j²),  ρ_j = Σ w[n] w[n + jS] / Σ w²
+    (Welch 1967; Bendat & Piersol §11.5.2), K segments, step S samples.
+    """
+    w2 = np.sum(window**2)
+    n = window.size
+    acc = 0.0
+    for j in range(1, segments):
+        lag = j * step
+        if lag >= n:
+            break
+        rho = np.sum(window[: n - lag] * window[lag:]) / w2
+        acc += (1 - j / segments) * rho**2
+    return 2 * segments / (1 + 2 * acc)
+
+
+def welch(
+    x: np.ndarray,
+    fs: float,
+    segment_s: float = 8.0,
+    overlap: float = 0.5,
+    window: str = "hann",
+    *,
+    nperseg: int | None = None,
+) -> WelchEstimate:
+    """Welch PSD of a record with its degrees of freedom: rideq's one Welch estimator.
+
+    Parameters
+    ----------
+    x : samples (mean removed per segment) [unit]
+    fs : sample rate [Hz]
+    segment_s : segment length [s] (resolution 1/segment_s Hz)
+    overlap : fraction of overlap between segments [-]
+    window : scipy window name
+    nperseg : segment length [samples], instead of ``segment_s``
+
+    Notes
+    -----
+    ``scipy.signal.welch`` with ``detrend="constant"``, ``scaling="density"``,
+    ``return_onesided=True``.  The estimate is the true PSD convolved with the
+    window's spectral kernel (main lobe ±2/T_seg for Hann): at a resonance
+    narrower than that it underestimates the peak and overestimates the flanks
+    (:func:`rideq.measure.estimate.expected_welch` predicts it exactly).
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1:
+        raise InputError("the record must be a 1-D series")
+    if not (np.isfinite(fs) and fs > 0):
+        raise InputError(f"sample rate must be positive, got {fs!r} Hz")
+    nper = int(round(segment_s * fs)) if nperseg is None else int(nperseg)
+    if nper < 16:
+        raise InputError(f"segment of {segment_s} s at {fs} Hz is too short (< 16 samples)")
+    if x.size < nper:
+        raise InputError(
+            f"record of {x.size / fs:.1f} s is shorter than one {segment_s:g}-s segment"
+        )
+    if not 0 <= overlap < 1:
+        raise InputError(f"overlap must be in [0, 1), got {overlap!r}")
+    nover = int(round(overlap * nper))
+    f, p = signal.welch(
+        x,
+        fs,
+        window=window,
+        nperseg=nper,
+        noverlap=nover,
+        detrend="constant",
+        scaling="density",
+        return_onesided=True,
+    )
+    step = nper - nover
+    k = 1 + (x.size - nper) // step
+    nu = equivalent_dof(signal.get_window(window, nper), step, k)
+    dof = np.full(f.shape, nu)
+    dof[0] = nu / 2  # the mean line is real: half the degrees of freedom
+    if nper % 2 == 0:
+        dof[-1] = nu / 2  # so is the Nyquist line
+    return WelchEstimate(f, p, dof, float(fs), nper, nover, k, window)
 
 
 def welch_psd(
@@ -23,51 +156,18 @@ def welch_psd(
     segment: float | None = None,
     nperseg: int | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """One-sided Welch PSD estimate: Hann window, 50 % overlap, density scaling.
+    """One-sided Welch PSD (Hann window, 50 % overlap, density scaling) as arrays.
 
-    Parameters
-    ----------
-    x : (N,) time series [u]
-    fs : sample rate [Hz]
-    segment : segment length [s] (default 8 s, i.e. 0.125 Hz resolution);
-        ignored if ``nperseg`` is given
-    nperseg : segment length [samples]
+    The frequencies and PSD of :func:`welch` (the one estimator); ``segment``
+    [s] defaults to 8 s (0.125 Hz resolution), ``nperseg`` [samples] overrides it.
 
     Returns
     -------
     f : frequencies [Hz]
     psd : one-sided PSD [u² Hz⁻¹]
-
-    Notes
-    -----
-    ``scipy.signal.welch`` with ``window="hann"``, ``noverlap = nperseg // 2``,
-    ``detrend="constant"``, ``scaling="density"``, ``return_onesided=True``.
-    The estimate is the true PSD convolved with the window's spectral kernel
-    (main lobe ±2/T_seg for Hann): at a resonance narrower than that it
-    underestimates the peak and overestimates the flanks, so compare with a
-    model PSD away from sharp peaks, or over a band, or by a median.
     """
-    x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size < 2:
-        raise ValueError("x must be a 1-D series of at least two samples")
-    if not (math.isfinite(fs) and fs > 0):
-        raise ValueError(f"sample rate must be positive and finite, got {fs!r} Hz")
-    if nperseg is None:
-        nperseg = int(round((8.0 if segment is None else segment) * fs))
-    nperseg = int(nperseg)
-    if not 2 <= nperseg <= x.size:
-        raise ValueError(f"segment of {nperseg} samples does not fit a record of {x.size}")
-    f, p = welch(
-        x,
-        fs=fs,
-        window="hann",
-        nperseg=nperseg,
-        noverlap=nperseg // 2,
-        detrend="constant",
-        return_onesided=True,
-        scaling="density",
-    )
-    return f, p
+    est = welch(x, fs, 8.0 if segment is None else segment, nperseg=nperseg)
+    return est.frequency, est.psd
 
 
 def band_rms(x: ArrayLike, fs: float, fmin: float = 0.0, fmax: float = math.inf) -> float:

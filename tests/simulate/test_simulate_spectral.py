@@ -39,3 +39,25 @@ def test_psd_rms_integrates_over_the_band():
         psd_rms(f[::-1], p)
     with pytest.raises(ValueError):
         welch_psd(np.zeros(10), 10.0, nperseg=20)
+
+
+def test_one_welch_estimator():
+    """Issue 20 item 3: records and measurements share one Welch estimator, checked
+    against a periodogram average written out here (Hann, 50 % overlap, density)."""
+    from rideq.measure import estimate
+    from rideq.simulate import spectral
+
+    assert estimate.welch is spectral.welch and estimate.WelchEstimate is spectral.WelchEstimate
+    fs, nper = 50.0, 100
+    x = np.random.default_rng(2).normal(size=1000)
+    f, p = welch_psd(x, fs, nperseg=nper)
+    est = spectral.welch(x, fs, nperseg=nper)
+    np.testing.assert_array_equal(f, est.frequency)
+    np.testing.assert_array_equal(p, est.psd)
+    w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(nper) / nper)  # periodic Hann
+    segs = [x[i : i + nper] for i in range(0, x.size - nper + 1, nper // 2)]
+    P = np.mean([np.abs(np.fft.rfft(w * (s - s.mean()))) ** 2 for s in segs], axis=0)
+    P = P / (fs * np.sum(w**2))
+    P[1:-1] *= 2  # one-sided (nper even: Nyquist line single)
+    np.testing.assert_allclose(p, P, rtol=1e-10)
+    assert est.segments == len(segs)
