@@ -261,6 +261,14 @@ def _check_limits(lambda_min: Any, lambda_max: Any) -> tuple[float, float]:
     return lo, hi
 
 
+def _factor(value: Any, name: str) -> float:
+    """A track-level factor: finite, > 0 and within :data:`rideq._validate.MAGNITUDE`,
+    so that factor × PSD keeps full precision (no subnormal or overflowing PSDs)."""
+    from rideq._validate import number
+
+    return number(value, name, kind="positive", magnitude=True)
+
+
 class TrackSpectrum:
     """Spatial PSDs of the irregularity types of one track, limited to a wavelength band.
 
@@ -320,10 +328,7 @@ class TrackSpectrum:
         self.model = model
         self._components = MappingProxyType({k: components[k] for k in TYPES if k in components})
         self._limits = _check_limits(*wavelength_limits)
-        f = float(factor)
-        if not math.isfinite(f) or f <= 0.0:
-            raise InputError(f"track factor must be a finite number > 0, got {factor!r}")
-        self.factor = f
+        self.factor = _factor(factor, "track factor")
         self.periodic: tuple[PeriodicComponent, ...] = ()
         self.wheel_periodic: tuple[WheelPolygon, ...] = ()
 
@@ -500,12 +505,13 @@ class TrackSpectrum:
         """A new spectrum with every PSD multiplied by ``factor`` (> 0) [-].
 
         Factors compound: ``trk.scaled(2).scaled(3).factor == 6 * trk.factor``.
+        The factor, and the compounded one, must lie within
+        :data:`rideq._validate.MAGNITUDE` (1e-100 … 1e100): a subnormal factor
+        (e.g. 1e-316) would silently lose the PSDs' precision, or zero them.
         """
-        f = float(factor)
-        if not math.isfinite(f) or f <= 0.0:
-            raise InputError(f"scale factor must be a finite number > 0, got {factor!r}")
+        f = _factor(factor, "scale factor")
         new = self._copy()
-        new.factor = self.factor * f
+        new.factor = _factor(self.factor * f, f"track factor {self.factor:g} × scale factor")
         return new
 
     def with_periodic(self, *components: PeriodicComponent) -> TrackSpectrum:

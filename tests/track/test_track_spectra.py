@@ -306,3 +306,30 @@ def test_unknown_type_and_bad_wavenumber():
         trk.spatial("vertical", [-1.0])
     with pytest.raises(ValueError, match="non-finite"):
         trk.spatial("vertical", [np.nan])
+
+
+def test_factors_that_lose_precision_are_refused_and_the_accepted_range_is_exact():
+    """Issue 19: scaled(1e-316) gave an r.m.s. 45 % low and scaled(1e-320) gave 0, unflagged
+    (subnormal PSDs).  Factors outside 1e-100 … 1e100 — the vehicle loader's range — are
+    refused naming the field; at the ends of the range the response is still exactly
+    linear: r.m.s. = √a × r.m.s. (a linear system, closed form) to round-off."""
+    import rideq
+    from rideq.errors import InputError
+    from rideq.track.spectrum import TrackSpectrum
+
+    trk = load_track("german-low")
+    for bad in (1e-316, 1e-320, 5e-324, 1e-101, 1e101, 1e308):
+        with pytest.raises(InputError, match=r"scale factor magnitude out of the supported range"):
+            trk.scaled(bad)
+    with pytest.raises(InputError, match=r"track factor 1e-60 × scale factor magnitude"):
+        trk.scaled(1e-60).scaled(1e-60)  # the compounded factor too
+    with pytest.raises(InputError, match=r"^track factor magnitude"):
+        TrackSpectrum("t", "", "", dict(trk._components), trk.wavelength_limits, factor=1e-316)
+    veh = rideq.load_vehicle("shinkansen100")
+    f = np.arange(0.5, 20.0, 0.01)
+    base = rideq.sweep(veh, trk, speed_kmh=[200.0], frequency=f, comfort=False)
+    for a in (1e-100, 1e100):
+        s = rideq.sweep(veh, trk.scaled(a), speed_kmh=[200.0], frequency=f, comfort=False)
+        np.testing.assert_allclose(s.rms.values, np.sqrt(a) * base.rms.values, rtol=1e-13)
+        assert trk.scaled(a).variance("vertical") == pytest.approx(a * trk.variance("vertical"),
+                                                                   rel=1e-14)
