@@ -76,9 +76,9 @@ normal-force components ∓(W/2)λ act, so
                                             destabilising; half per contact)
 
 with e_i′ = Σ_k g_ik ṙ_k / V the direction of rail i's geometry (a rail node
-carries no rotation: its direction is the geometry's).
-(Garg & Dukkipati 1984 ch. 7 write it −W a δ₀ ψ with the contact angle δ₀ = λ
-of a cone; rideq keeps the leading term −Wλa).
+carries no rotation: its direction is the geometry's).  Garg & Dukkipati
+(1984 ch. 7) write it −W a δ₀ ψ with the contact angle δ₀ = λ of a cone;
+rideq keeps the leading term −Wλa.
 
 Roll-induced spin (option ``roll_spin``): when the contact normal is set by
 the rail (the contact plane taken track-fixed, the usual linear-model
