@@ -471,6 +471,7 @@ def _run(args) -> int:
     """Run the parsed command inside its output set; map errors to exit codes."""
     from ._fileio import USER_ERRNOS, Terminated, os_error_message
     from .errors import InputError
+    from .model import ModelError
 
     outputs = None
     try:
@@ -481,8 +482,8 @@ def _run(args) -> int:
             code = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return code
-    except (InputError, UsageError) as exc:
-        return _user_error(str(exc))
+    except (InputError, UsageError, ModelError) as exc:  # ModelError: a physically invalid
+        return _user_error(str(exc))  # vehicle the user described, not a bug of rideq
     except BrokenPipeError:  # the reader of stdout has gone (`rideq list | head -1`)
         _silence_stdout()
         # quiet; but if outputs were discarded because of it, say so by the exit code

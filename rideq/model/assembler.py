@@ -14,7 +14,7 @@ import numpy as np
 
 from .bodies import Body
 from .elements import AXES, Element, Point
-from .system import LinearSystem
+from .system import LinearSystem, ModelError
 
 __all__ = ["Model"]
 
@@ -40,7 +40,11 @@ class Model:
     def add_body(self, body: Body) -> Body:
         """Add a body; names must be unique."""
         if body.name in self.bodies:
-            raise ValueError(f"duplicate body name {body.name!r}")
+            raise ModelError(
+                f"duplicate body name {body.name!r}: an attachment (equipment, seat, "
+                "passenger) may not take the name of a body of the vehicle or of another "
+                "attachment; rename it"
+            )
         self.bodies[body.name] = body
         return body
 

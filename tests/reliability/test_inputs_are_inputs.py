@@ -229,3 +229,22 @@ def test_segment_must_be_a_positive_finite_time(work, capsys, value):
     rec = str(ROOT / "data" / "measured" / "bushing_aalrt_120.csv")
     code, _, err = run_main(["calibrate", rec, "--segment", value], capsys)
     assert_user_error(code, err, "--segment")
+
+
+@pytest.mark.parametrize(
+    "old,new,word",
+    [
+        ('name = "converter1"', 'name = "carbody"', "carbody"),
+        ('name = "converter2"', 'name = "converter1"', "converter1"),
+    ],
+)
+def test_vehicle_files_that_load_and_fail_later_are_one_line(work, capsys, old, new, word):
+    """Equipment named like a body, or two equipment of one name: ValueError at assembly
+    and exit 1 before; a ModelError is the user's vehicle, exit 2."""
+    text = (ROOT / "data" / "vehicles" / "diana_etr.toml").read_text()
+    assert old in text
+    (work / "v.toml").write_text(text.replace(old, new))
+    before = snapshot(work)
+    code, _, err = run_main([*SWEEP, "--vehicle", "v.toml"], capsys)
+    assert_user_error(code, err, word, "duplicate body name")
+    assert snapshot(work) == before
