@@ -236,6 +236,106 @@ def test_random_signals_during_writes_leave_all_or_nothing(
         COUNTS["signals (interrupted)"] += 1
 
 
+# ------------------------------ 4. indirect inputs: outputs drawn from every file read
+INDIRECT_POOL = ["trk.toml", "table.csv", "veh.toml", "alias.toml", "new.nc", "other.nc"]
+
+
+@pytest.fixture(scope="module")
+def indirect(tmp_path_factory):
+    """A vehicle file, a track file and the spectrum table that track file names."""
+    d = tmp_path_factory.mktemp("indirect")
+    (d / "veh.toml").write_text(rideq.load_vehicle("shinkansen100").path.read_text())
+    os.symlink("veh.toml", d / "alias.toml")
+    text = (ROOT / "data" / "tracks" / "german-low-tabulated.toml").read_text()
+    table = "german-low-tabulated-vertical.csv"
+    assert table in text
+    (d / "trk.toml").write_text(text.replace(table, "table.csv"))
+    (d / "table.csv").write_text((ROOT / "data" / "tracks" / table).read_text())
+    return d
+
+
+@bounded(30)
+@given(out=st.sampled_from(INDIRECT_POOL), force=st.booleans())
+def test_random_outputs_never_replace_a_file_the_command_reads(
+    indirect, monkeypatch, capsys, out, force
+):
+    """Issue 23: the track's own table was replaced under --force. Every file a sweep
+    reads — named on the command line (vehicle, track) or inside one (the table) — is
+    an input no output may name, --force or not; a new name is written."""
+    monkeypatch.chdir(indirect)
+    read = {os.path.realpath(indirect / n) for n in ("trk.toml", "table.csv", "veh.toml")}
+    argv = ["sweep", "--vehicle", "veh.toml", "--track", "trk.toml", "--speeds", "300",
+            "--fmax", "5", "--df", "0.5", "--out", out, "--quiet"]  # fmt: skip
+    argv += ["--force"] if force else []
+    exists = os.path.lexists(indirect / out)
+    refuse = os.path.realpath(indirect / out) in read or (exists and not force)
+    before = _snapshot(indirect)
+    code = main(argv)
+    err = capsys.readouterr().err
+    if refuse:
+        assert code == 2 and len(err.strip().splitlines()) == 1, (argv, err)
+        assert _snapshot(indirect) == before
+    else:
+        assert code == 0, (argv, err)
+        assert (indirect / out).stat().st_size > 0
+        for n in ("trk.toml", "table.csv", "veh.toml"):
+            assert _snapshot(indirect)[str(indirect / n)] == before[str(indirect / n)]
+        (indirect / out).unlink()
+    COUNTS["indirect inputs (refused)" if refuse else "indirect inputs (written)"] += 1
+
+
+# ----------------------------------------------- 5. random hostile Dataset attributes
+HOSTILE = st.one_of(
+    st.integers(-(2**62), 2**62),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=40),
+    st.sampled_from(["{", "[]", '{"name": 1}', '{"family": "coach37"}', "null", "1e999",
+                     '{"name": "x", "file": "/etc/passwd", "text": "x"}', "[" * 3000,
+                     "\x1b[2J", "$\\undefinedmacro{$", "/etc/passwd"]),  # fmt: skip
+    st.lists(st.integers(0, 9), min_size=1, max_size=4),
+)
+KEYS = ["vehicle_definition", "track_definition", "vehicle", "track", "standard",
+        "unresolved_modes_hz", "undamped_modes_hz", "title"]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def small_sweep():
+    return rideq.sweep(
+        rideq.load_vehicle("aalrt"), "german-low", speed_kmh=[120.0], frequency=np.arange(1, 8, 1.0)
+    )
+
+
+@bounded(16)
+@given(key=st.sampled_from(KEYS), value=HOSTILE)
+def test_random_hostile_attributes_are_refused_or_reported_never_a_crash(
+    small_sweep, tmp_path_factory, key, value
+):
+    """A tampered sweep file: open_sweep refuses it with one InputError naming the file,
+    or the report is written — never another exception."""
+    from rideq.report.command import open_sweep, write_sweep_report
+
+    d = tmp_path_factory.mktemp("hostile")
+    ds = small_sweep.copy()
+    ds.attrs[key] = np.asarray(value) if isinstance(value, list) else value
+    try:
+        ds.to_netcdf(d / "h.nc")
+    except (ValueError, TypeError, RuntimeError, OverflowError):
+        COUNTS["hostile attributes (not storable)"] += 1
+        return
+    try:
+        back = open_sweep(d / "h.nc")
+    except InputError as exc:
+        assert "h.nc" in str(exc) and "\n" not in str(exc).strip()
+        COUNTS["hostile attributes (refused)"] += 1
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        write_sweep_report(back, path=d / "h.html")
+    html = (d / "h.html").read_text()
+    assert "\x1b" not in html and "root:" not in html  # nothing quoted from a local file
+    COUNTS["hostile attributes (reported)"] += 1
+
+
 def test_zz_report_counts(capsys):
     with capsys.disabled():
         for k, v in sorted(COUNTS.items()):
