@@ -359,9 +359,13 @@ def read_sidecar(path: str | Path) -> MeasurementMeta:
                 )
             kw[key] = data[key]
     for key in ("vehicle", "track"):
-        # a path is relative to the sidecar's folder, a bare name is a shipped one
-        if key in kw and (p.parent / kw[key]).is_file():
-            kw[key] = str(p.parent / kw[key])
+        # a path is relative to the sidecar's folder (never the working folder), a bare
+        # name without a suffix or a separator is a shipped one
+        if key in kw:
+            named = Path(kw[key])
+            looks_like_path = named.suffix != "" or "/" in kw[key] or "\\" in kw[key]
+            if (p.parent / named).is_file() or (looks_like_path and not named.is_absolute()):
+                kw[key] = str(p.parent / named)
     if "speed_kmh" in data:
         kw["speed_kmh"] = _number(p, "speed_kmh", data["speed_kmh"], minimum=0.0)
         if kw["speed_kmh"] > MAX_SPEED_KMH:

@@ -42,8 +42,8 @@ def parse_speed_list(text: str | None) -> list[float] | None:
         vals = [float(p) for p in text.split(",") if p.strip()]
     except ValueError:
         raise InputError(f"--psd-speeds {text!r}: expected a comma list of km/h") from None
-    if not vals or any(not v > 0 for v in vals):
-        raise InputError(f"--psd-speeds {text!r}: speeds must be positive km/h")
+    if not vals or any(not (0 < v < float("inf")) for v in vals):
+        raise InputError(f"--psd-speeds {text!r}: speeds must be finite positive km/h")
     return vals
 
 

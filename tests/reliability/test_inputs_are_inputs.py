@@ -12,6 +12,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from reliability_helpers import ROOT, assert_user_error, cli_env, run_main, snapshot
@@ -248,3 +249,23 @@ def test_vehicle_files_that_load_and_fail_later_are_one_line(work, capsys, old, 
     code, _, err = run_main([*SWEEP, "--vehicle", "v.toml"], capsys)
     assert_user_error(code, err, word, "duplicate body name")
     assert snapshot(work) == before
+
+
+def test_a_sidecar_path_never_falls_back_to_the_working_folder(work, capsys):
+    """The sidecar names veh.toml; its folder lacks it, the working folder has one."""
+    (work / "rec").mkdir()
+    shutil.copy(ROOT / "data" / "vehicles" / "aalrt.toml", work / "veh.toml")
+    rows = "".join(f"{i / 100},{math.sin(1.7 * i):.6f}\n" for i in range(3000))
+    (work / "rec" / "m.csv").write_text("time_s,az_m_s2\n" + rows)
+    (work / "rec" / "m.toml").write_text(
+        'vehicle = "veh.toml"\ntrack = "german-low"\nspeed_kmh = 100\nposition_m = 0.0\n'
+    )
+    code, _, err = run_main(["calibrate", "rec/m.csv"], capsys)
+    assert_user_error(code, err, str(Path("rec") / "veh.toml"))
+
+
+def test_psd_speeds_must_be_finite(work, capsys):
+    from rideq.report.command import parse_speed_list
+
+    with pytest.raises(InputError, match="finite"):
+        parse_speed_list("100,inf")
