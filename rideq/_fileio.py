@@ -180,6 +180,7 @@ class OutputSet:
         self.inputs: list[tuple[str, Path]] = []
         self._outputs: list[_Output] = []
         self._folders: list[tuple[str, Path]] = []
+        self._new_folders: list[Path] = []
         self._entered = False
         self._committed = False
         self._old_handlers: dict[int, object] = {}
@@ -228,6 +229,8 @@ class OutputSet:
         if folder.exists() and not folder.is_dir():
             raise InputError(f"{option} {folder}: exists and is not a folder")
         self._folders.append((option, folder))
+        if not folder.exists():
+            self._new_folders.append(folder)  # removed again if the run leaves it empty
         return folder
 
     def covers(self, path) -> bool:
@@ -528,6 +531,11 @@ class OutputSet:
                 _unlink(o.tmp)
                 o.tmp = None
         self._release_locks()
+        for folder in self._new_folders:  # a folder this run made and left empty
+            try:
+                folder.rmdir()
+            except OSError:
+                pass
 
     def _release_locks(self) -> None:
         for o in self._outputs:

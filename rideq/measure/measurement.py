@@ -17,6 +17,7 @@ names the key and the file.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -148,6 +149,7 @@ def load_measurement(
                     )
                     for a, b in speed_pieces(series.speed_kmh, int(round(segment_s * fs)))
                 ]
+                _warn_not_quasi_stationary(p, [(lo, hi) for *_, (lo, hi) in pieces], segment_s)
                 est = pieces[0][0]
             else:
                 est = welch(x, fs, segment_s)
@@ -161,6 +163,7 @@ def load_measurement(
         form = "psd"
     elif head == set(BAND_HEADERS[0]):
         f, a = _read_spectrum(p, BAND_HEADERS, "r.m.s.")
+        _check_third_octave(p, f)
         if np.any(a > MAX_ACCELERATION):
             i = int(np.argmax(a > MAX_ACCELERATION))
             raise InputError(
@@ -225,6 +228,39 @@ def speed_pieces(speed_kmh: np.ndarray, nperseg: int) -> list[tuple[int, int]]:
             f"{nperseg} samples"
         )
     return out
+
+
+#: widest speed range within one piece still called quasi-stationary (relative)
+QUASI_STATIONARY_REL = 3 * SPEED_BIN_REL
+
+
+def _warn_not_quasi_stationary(path: Path, ranges, segment_s: float) -> None:
+    """Warn when a piece of a run at varying speed spans more than
+    :data:`QUASI_STATIONARY_REL`: a speed that swings within MIN_SEGMENTS segments
+    cannot be binned, and its spectrum mixes speeds."""
+    wide = [(lo, hi) for lo, hi in ranges if lo > 0 and hi / lo - 1 > QUASI_STATIONARY_REL]
+    if wide:
+        lo, hi = max(wide, key=lambda r: r[1] / r[0])
+        warnings.warn(
+            f"{path}: the speed varies from {lo:.4g} to {hi:.4g} km/h within "
+            f"{MIN_SEGMENTS} segments of {segment_s:g} s: not quasi-stationary, the spectra "
+            f"of {len(wide)} piece(s) mix speeds (shorten --segment or split the record)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+
+
+def _check_third_octave(path: Path, centres: np.ndarray) -> None:
+    """Band centres must be one third of an octave apart (nominal centres are rounded:
+    the ratio 10^0.1 = 1.259 is allowed 5 % less); closer ones would overlap."""
+    ratio = centres[1:] / centres[:-1]
+    bad = np.flatnonzero(ratio < 10**0.1 * 0.95)
+    if bad.size:
+        i = int(bad[0])
+        raise InputError(
+            f"{path}: band centres {centres[i]:g} and {centres[i + 1]:g} Hz are closer than "
+            "one third of an octave: one-third-octave bands cannot overlap"
+        )
 
 
 def _read_spectrum(path: Path, headers, what: str) -> tuple[np.ndarray, np.ndarray]:

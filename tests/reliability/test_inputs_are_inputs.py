@@ -269,3 +269,38 @@ def test_psd_speeds_must_be_finite(work, capsys):
 
     with pytest.raises(InputError, match="finite"):
         parse_speed_list("100,inf")
+
+
+def test_overlapping_band_centres_are_not_one_third_octave_bands(work, capsys):
+    (work / "b.csv").write_text("centre_hz,rms_m_s2\n1.0,0.01\n1.1,0.01\n1.25,0.01\n")
+    (work / "b.toml").write_text(
+        'vehicle = "aalrt"\ntrack = "german-low"\nspeed_kmh = 100\nposition_m = 0.0\n'
+    )
+    code, _, err = run_main(["calibrate", "b.csv"], capsys)
+    assert_user_error(code, err, "b.csv", "one third of an octave")
+
+
+def test_a_swinging_speed_is_not_quasi_stationary(work):
+    """200 <-> 400 km/h every 4 s with 8-s segments: binned as if constant, no word."""
+    import numpy as np
+
+    from rideq.measure.measurement import load_measurement
+
+    t = np.arange(0, 120, 0.01)
+    v = 300 + 100 * np.sign(np.sin(2 * np.pi * t / 8))
+    a = np.sin(2 * np.pi * 3 * t)
+    rows = "".join(f"{ti:.2f},{ai:.6f},{vi:.1f}\n" for ti, ai, vi in zip(t, a, v, strict=True))
+    (work / "s.csv").write_text("time_s,az_m_s2,speed_kmh\n" + rows)
+    (work / "s.toml").write_text('vehicle = "aalrt"\ntrack = "german-low"\nposition_m = 0.0\n')
+    with pytest.warns(RuntimeWarning, match="not quasi-stationary"):
+        load_measurement(work / "s.csv")
+
+
+def test_a_figures_folder_made_by_a_failed_run_is_removed(work):
+    out = OutputSet(force=False)
+    out.add_folder("--figures", "figs")
+    with pytest.raises(RuntimeError):
+        with out:
+            (work / "figs").mkdir()
+            raise RuntimeError("disk full, say")
+    assert not (work / "figs").exists()
