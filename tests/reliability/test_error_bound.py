@@ -117,3 +117,24 @@ def test_the_bound_is_not_decorative():
         assert np.isfinite(r.psd).all() if r.accurate else np.isnan(r.psd).all()
     assert np.all(np.diff(bounds) > 0)  # monotone in the conditioning
     assert bounds[0] < 1e-9 < FORWARD_ERROR_LIMIT < bounds[-1]
+
+
+@pytest.mark.slow
+def test_a_tiny_residual_is_no_proof_the_bound_catches_wrong_direct_solves():
+    """Draws 10 and 13 of the issue's random test: the direct solve leaves a relative
+    residual of 2e-16 and was accepted before — yet its PSD is 100 % (draw 10) and 187 %
+    (draw 13) of the peak away from a 40-digit solve.  The bound flags both."""
+    cases = ill_conditioned_cases()
+    for k in (10, 13):
+        lin = BASE.with_changes(**cases[k]).assemble(V)
+        S = {q: input_psd(TRACK, q, F, V) for q in lin.kinds}
+        eng = _Engine(lin, lin.outputs, lin.kinds)
+        w = 2 * np.pi * F
+        res, bound = eng.check(w, "direct", [S[q] for q in eng.kinds], 2)
+        Y = eng.responses(w, "direct")
+        G = sum(np.abs(Y[i]) ** 2 * S[q] for i, q in enumerate(eng.kinds)) * w**4
+        ref = reference_psd(lin, S, F)
+        wrong = np.max(np.abs(G - ref) / ref.max(axis=1, keepdims=True))
+        assert res < 1e-14 and wrong > 0.5  # a residual at round-off, a result far off
+        assert not bound <= FORWARD_ERROR_LIMIT
+        assert not output_psd(lin, S, F).accurate
