@@ -424,7 +424,7 @@ median Welch/PSD ratio 0.9–1.1).
 code(r"""
 from rideq.response import frequency_response, response_psd
 from rideq.simulate import simulate
-from rideq.speedsweep import input_psd
+from rideq.excitation import input_psd
 
 trk = rideq.load_track("german-low")
 V = 80 / 3.6

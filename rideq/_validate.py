@@ -172,3 +172,113 @@ def unique_names(names: Sequence[str], what: str, given: Sequence[object]) -> No
                 "different values or names"
             )
         seen[n] = g
+
+
+# ------------------------------------------------------------------ speeds and frequency grids
+#: default sweep speeds (start, stop, step) [km/h]
+DEFAULT_SPEEDS_KMH = (100.0, 300.0, 10.0)
+#: default frequency grid: highest line and line spacing [Hz]
+DEFAULT_FMAX = 80.0
+DEFAULT_DF = 0.05
+MAX_LINES = 10_000_000
+"""Largest default grid accepted (fmax/df lines): beyond it the arrays overflow memory."""
+
+
+def default_speeds_kmh() -> np.ndarray:
+    """Default speeds 100, 110, …, 300 km/h."""
+    a, b, step = DEFAULT_SPEEDS_KMH
+    return np.arange(a, b + step / 2, step)
+
+
+def speeds(
+    values, name: str = "speed_kmh", *, unit: str = "km/h", increasing: bool = True
+) -> np.ndarray:
+    """Vehicle speeds as a 1-D float array in the unit given: numbers (not booleans,
+    not strings), finite, > 0, and (``increasing``) strictly increasing, no repeats.
+
+    The one speed check of rideq: the sweep, the studies, the command line and the
+    analyses call it, so that every one refuses the same speeds with the same words.
+    A single number is a list of one.  [``unit``]
+    """
+    if is_number(values) or isinstance(values, bool | np.bool_ | str | bytes):
+        values = [values]
+    empty = f"{name} must be a non-empty list of numbers > 0 {unit} (a number or a 1-D sequence)"
+    items = list(values) if isinstance(values, Sequence | np.ndarray) else None
+    if not items:
+        raise InputError(f"{empty}, got {values!r}")
+    if np.ndim(np.asarray(items, dtype=object)) != 1:
+        raise InputError(f"{empty}: give a 1-D sequence, got {values!r}")
+    for x in items:
+        if not is_number(x):
+            raise InputError(f"{name} must be numbers, got {x!r}")
+    v = np.asarray(items, dtype=float)
+    if not np.all(np.isfinite(v)) or np.any(v <= 0):
+        shown = np.round(v, 3).tolist()
+        raise InputError(f"{name} must be > 0 and finite (got {shown} {unit})")
+    bad = np.flatnonzero(np.diff(v) <= 0)
+    if increasing and bad.size:
+        i = int(bad[0])
+        raise InputError(
+            f"{name} must be strictly increasing (no repeats): item {i + 2} is "
+            f"{items[i + 1]!r} after {items[i]!r}"
+        )
+    return v
+
+
+def frequency_grid(
+    frequency, name: str = "frequency", *, allow_zero: bool = False, min_lines: int = 2
+) -> np.ndarray:
+    """A frequency grid [Hz]: 1-D, at least ``min_lines`` lines, finite, > 0 (``allow_zero``:
+    ≥ 0, for a periodogram's 0-Hz line), strictly increasing.
+
+    The one grid check of rideq.  Two lines at least: an r.m.s., a band power and a
+    line's bin width are integrals over the grid, and one line has no width (the
+    r.m.s. of one line would be 0 whatever its PSD).
+    """
+    f = np.asarray(frequency, dtype=float) if not isinstance(frequency, str) else None
+    if f is None or f.ndim != 1:
+        shape = "a string" if f is None else f"shape {f.shape}"
+        raise InputError(f"{name}: frequencies must be a 1-D array of Hz (got {shape})")
+    if f.size < min_lines:
+        raise InputError(
+            f"{name}: need at least {min_lines} frequencies (got {f.size}): an r.m.s. "
+            "integrates over the grid"
+        )
+    bad = ~np.isfinite(f)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"{name}: frequency {name}[{i}] = {f[i]} is not finite")
+    if (f[0] < 0) if allow_zero else (f[0] <= 0):
+        op = ">= 0" if allow_zero else "> 0"
+        raise InputError(f"{name}: frequencies must be {op} Hz ({name}[0] = {f[0]:g})")
+    steps = np.diff(f)
+    if (steps <= 0).any():
+        i = int(np.argmax(steps <= 0))
+        raise InputError(
+            f"{name}: frequencies must be strictly increasing "
+            f"({name}[{i + 1}] = {f[i + 1]} Hz follows {name}[{i}] = {f[i]} Hz)"
+        )
+    return f
+
+
+def default_frequency(fmax: float = DEFAULT_FMAX, df: float = DEFAULT_DF) -> np.ndarray:
+    """The default line grid df, 2df, …, fmax [Hz] (1600 lines for 80 Hz, 0.05 Hz)."""
+    if not (np.isfinite(fmax) and np.isfinite(df) and fmax > 0 and df > 0):
+        raise InputError(
+            f"fmax and df must be positive numbers of Hz, got fmax={fmax!r}, df={df!r}"
+        )
+    lines = np.floor(fmax / df + 1e-9)
+    if not lines <= MAX_LINES:  # also fmax/df = inf (fmax = 1e308, df = 0.5)
+        raise InputError(
+            f"fmax = {fmax:g} Hz and df = {df:g} Hz give {lines:g} frequency lines, more "
+            f"than {MAX_LINES:,}: use a larger df or a smaller fmax"
+        )
+    n = int(lines)
+    if n < 1:
+        raise InputError(f"df = {df} Hz is larger than fmax = {fmax} Hz: empty frequency grid")
+    if n < 2:
+        raise InputError(
+            f"df = {df:g} Hz and fmax = {fmax:g} Hz give {n} frequency line(s): need at "
+            "least 2 (an r.m.s. integrates over the grid)"
+        )
+    return df * np.arange(1, n + 1)

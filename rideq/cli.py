@@ -85,7 +85,8 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .speedsweep import default_frequency, sweep
+    from ._validate import default_frequency
+    from .speedsweep import sweep
 
     speeds = parse_speeds(args.speeds)
     f = default_frequency(args.fmax, args.df)

@@ -220,8 +220,8 @@ def test_modal_and_direct_agree_just_below_the_hunting_speed(name):
 def test_kernel_takes_the_modal_path_and_matches_the_direct_solve(name):
     """The sweep kernel on every shipped vehicle: modal path (residual well inside its
     limit), PSDs normwise within 1e-8 of the direct solve, decoupled blocks found."""
+    from rideq.excitation import input_psd
     from rideq.response import MODAL_RESIDUAL_LIMIT, decoupled_blocks, output_psd
-    from rideq.speedsweep import input_psd
     from rideq.track import load_track
 
     trk = load_track("german-low")

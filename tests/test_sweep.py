@@ -5,6 +5,7 @@ import pytest
 import xarray as xr
 
 import rideq
+import rideq._validate
 from rideq.errors import InputError
 
 SEED001_PEAK = (
@@ -122,7 +123,7 @@ def test_speeds_are_what_they_mean(kw, match):
 
 
 def test_cf_metadata_from_one_table(default_ds):
-    from rideq.speedsweep import VARIABLES
+    from rideq.schema import SWEEP as VARIABLES
 
     ds = default_ds
     assert ds.attrs["Conventions"].startswith("CF-")
@@ -180,7 +181,7 @@ def test_unstable_speeds_are_flagged_not_evaluated():
 
 
 def test_cross_level_angle_converted_to_height_difference():
-    from rideq.speedsweep import input_psd
+    from rideq.excitation import input_psd
 
     trk = rideq.load_track("german-low")
     f = np.array([0.5, 2.0, 8.0])
@@ -230,7 +231,7 @@ def test_memory_guard_refuses_before_allocating(monkeypatch):
     """Issue 13: a grid that cannot fit is refused with its size and the options to change."""
     import rideq.speedsweep as sw
 
-    f = sw.default_frequency(100.0, 1e-5)  # 10^7 lines: accepted as a grid
+    f = rideq._validate.default_frequency(100.0, 1e-5)  # 10^7 lines: accepted as a grid
     assert f.size == 10_000_000
     with pytest.raises(InputError, match=r"GiB \(10000 speeds x 3 outputs x 10,000,000 lines\)"):
         rideq.sweep("shinkansen100", "german-low", speed_kmh=np.arange(1, 10001), frequency=f)

@@ -24,6 +24,10 @@ _EIGEN = (
     "modes_vs_speed",
     "track_modes",
     "undamped_modes",
+    "damping_ratio",
+    "least_damped",
+    "undamped_in_band",
+    "unresolved_modes",
 )
 
 __all__ = list(_EIGEN)

@@ -738,11 +738,13 @@ def response_critical_speeds(
     Diana et al. (2002, seed 003) eqs 9–13 predict maxima of a symmetric mode at
     V = p f/m; this function finds them without that formula.
     """
-    from ..speedsweep import input_psd, sweep
+    from .._validate import speeds
+    from ..excitation import input_psd
+    from ..speedsweep import sweep
     from ..track import TrackSpectrum, load_track
 
-    kmh = np.asarray(speed_kmh, dtype=float)
-    if kmh.ndim != 1 or kmh.size < 3 or np.any(np.diff(kmh) <= 0) or kmh[0] <= 0:
+    kmh = speeds(speed_kmh, "speed_kmh")
+    if kmh.size < 3:
         raise InputError("speed_kmh: need at least 3 increasing speeds > 0")
     f_lo, f_hi = (float(b) for b in band)
     if not (0 < f_lo < f_hi and math.isfinite(f_hi)):

@@ -33,6 +33,13 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 from .._progress import report
 from ..model import LinearSystem
+from ..model.modes import (
+    UNDAMPED_ZETA,
+    damping_ratio,
+    least_damped,
+    undamped_in_band,
+    unresolved_modes,
+)
 
 __all__ = [
     "SpeedForm",
@@ -45,6 +52,12 @@ __all__ = [
     "min_damping_ratio",
     "critical_speed",
     "mode_label",
+    # eigenvalue-array diagnostics (defined in rideq.model.modes, used by the sweep too)
+    "UNDAMPED_ZETA",
+    "damping_ratio",
+    "least_damped",
+    "undamped_in_band",
+    "unresolved_modes",
 ]
 
 _DOF_WORDS = {
@@ -295,8 +308,7 @@ def _modal(A: np.ndarray, mdiag: np.ndarray, dofs: tuple[str, ...], speed: float
     mag = np.abs(lam)
     order = np.lexsort((lam.imag, mag))
     lam, q, shares, mag = lam[order], q[:, order], shares[order], mag[order]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        zeta = np.where(mag > 0, -lam.real / np.where(mag > 0, mag, 1.0), 1.0)
+    zeta = damping_ratio(lam)
     labels = _mode_labels(shares, dofs)
     return ModalResult(
         speed=float(speed),

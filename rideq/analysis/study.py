@@ -46,8 +46,10 @@ import xarray as xr
 
 from .. import __version__
 from .._progress import report
+from .._validate import default_speeds_kmh, speeds
 from ..errors import InputError
-from ..speedsweep import default_speeds_kmh, index_speed_kmh, sweep
+from ..schema import STUDY, attrs, index_speed_kmh
+from ..speedsweep import sweep
 from ..track import TrackSpectrum, load_track
 from ..vehicles import Vehicle, load_vehicle
 
@@ -302,7 +304,7 @@ def _run_chunk(plan: _Plan, start: int, rows: list[dict]) -> xr.Dataset:
     coords[VARIANT_DIM] = (
         VARIANT_DIM,
         np.arange(start, start + n, dtype=np.int64),
-        {"long_name": "variant number (row of the study design)"},
+        attrs(VARIANT_DIM, STUDY),
     )
     spec = plan.vehicle.family.params
     for k in plan.parameters:
@@ -815,16 +817,7 @@ def parameter_study(
         or chunk_size < 1
     ):
         raise InputError(f"chunk_size must be a whole number of variants >= 1, got {chunk_size!r}")
-    try:
-        kmh = (
-            default_speeds_kmh()
-            if speed_kmh is None
-            else np.atleast_1d(np.asarray(speed_kmh, dtype=float))
-        )
-    except (TypeError, ValueError):
-        raise InputError(f"speeds must be numbers of km/h, got {speed_kmh!r}") from None
-    if kmh.ndim != 1 or kmh.size == 0 or not np.all(np.isfinite(kmh)) or np.any(kmh <= 0):
-        raise InputError(f"speeds must be a non-empty list of numbers > 0 km/h, got {speed_kmh!r}")
+    kmh = default_speeds_kmh() if speed_kmh is None else speeds(speed_kmh, "speeds")
     clash = set(design.names) & {"speed", "speed_kmh", "location", "direction", _FREQUENCY_DIM}
     if clash:
         raise InputError(f"parameter names {sorted(clash)} clash with the sweep's dimensions")

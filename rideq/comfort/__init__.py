@@ -25,8 +25,10 @@ from rideq.comfort._spectral import (
     ComfortArray,
 )
 from rideq.comfort.weighting import (
+    DIRECTION_WEIGHTINGS,
     STANDARDS,
     WeightingParameters,
+    floor_weighting,
     high_pass,
     list_weightings,
     load_weightings,
@@ -74,7 +76,6 @@ _LAZY = {
     "sperling_wz": "rideq.comfort.sperling",
     "sperling_wz_harmonic": "rideq.comfort.sperling",
     "wz_from_weighted_rms": "rideq.comfort.sperling",
-    "DIRECTION_WEIGHTINGS": "rideq.comfort.timeseries",
     "ZONE_S": "rideq.comfort.timeseries",
     "SeriesComfort": "rideq.comfort.timeseries",
     "block_rms": "rideq.comfort.timeseries",
@@ -111,6 +112,7 @@ __all__ = [
     "evaluate_series",
     "exposure_boundary",
     "exposure_times",
+    "floor_weighting",
     "high_pass",
     "list_weightings",
     "load_weightings",

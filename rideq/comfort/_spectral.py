@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rideq._validate import frequency_grid
 from rideq.errors import InputError
 
 __all__ = [
@@ -75,7 +76,8 @@ def check_rule(rule: str) -> str:
 
 
 def as_frequency_grid(f: ArrayLike, name: str = "f") -> NDArray[np.float64]:
-    """Validate a frequency grid: 1-D, finite, non-negative, strictly increasing.
+    """Validate a frequency grid: 1-D, at least two lines, finite, non-negative,
+    strictly increasing (:func:`rideq._validate.frequency_grid`, the one grid check).
 
     Parameters
     ----------
@@ -84,25 +86,7 @@ def as_frequency_grid(f: ArrayLike, name: str = "f") -> NDArray[np.float64]:
     name
         Argument name used in error messages.
     """
-    arr = np.asarray(f, dtype=float)
-    if arr.ndim != 1:
-        raise InputError(f"{name}: frequencies must be a 1-D array (got shape {arr.shape})")
-    if arr.size < 2:
-        raise InputError(f"{name}: need at least two frequencies (got {arr.size})")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise InputError(f"{name}: frequency {name}[{i}] = {arr[i]} is not finite")
-    if arr[0] < 0:
-        raise InputError(f"{name}: frequencies must be >= 0 Hz ({name}[0] = {arr[0]})")
-    steps = np.diff(arr)
-    if (steps <= 0).any():
-        i = int(np.argmax(steps <= 0))
-        raise InputError(
-            f"{name}: frequencies must be strictly increasing "
-            f"({name}[{i + 1}] = {arr[i + 1]} Hz follows {name}[{i}] = {arr[i]} Hz)"
-        )
-    return arr
+    return frequency_grid(f, name, allow_zero=True)
 
 
 def as_psd(f: NDArray[np.float64], psd: ArrayLike, name: str = "psd") -> NDArray[np.float64]:

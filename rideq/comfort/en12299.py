@@ -53,7 +53,12 @@ from rideq.comfort._spectral import (
     extent,
 )
 from rideq.comfort._tables import load_table
-from rideq.comfort.weighting import WeightingParameters, weighted_psd, weighting_parameters
+from rideq.comfort.weighting import (
+    DIRECTION_WEIGHTINGS,
+    WeightingParameters,
+    weighted_psd,
+    weighting_parameters,
+)
 from rideq.errors import InputError
 
 __all__ = [
@@ -401,7 +406,7 @@ class NMVResult:
         return comfort_label(self.value)
 
 
-_DIR_WEIGHTING = {"x": "Wd", "y": "Wd", "z": "Wb"}
+_DIR_WEIGHTING = DIRECTION_WEIGHTINGS["EN 12299"]
 
 
 def _directional_stats(

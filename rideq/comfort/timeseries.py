@@ -56,6 +56,7 @@ from rideq.comfort.iso2631 import vibration_total_value
 from rideq.comfort.octave import ThirdOctaveResult, third_octave_rms
 from rideq.comfort.sperling import sperling_wz
 from rideq.comfort.weighting import (
+    DIRECTION_WEIGHTINGS,
     WeightingParameters,
     normalize_standard,
     weighting_parameters,
@@ -77,12 +78,6 @@ __all__ = [
 ZONE_S = 300.0
 """EN 12299 evaluation zone for percentiles (5 min). [s]"""
 
-DIRECTION_WEIGHTINGS: dict[str, dict[str, str]] = {
-    "EN 12299": {"x": "Wd", "y": "Wd", "z": "Wb"},
-    "ISO 2631-4": {"x": "Wd", "y": "Wd", "z": "Wb"},
-    "ISO 2631-1": {"x": "Wd", "y": "Wd", "z": "Wk"},
-}
-"""Floor weighting per direction and standard."""
 
 _PAD_TIME_CONSTANTS = 25.0
 

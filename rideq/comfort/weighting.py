@@ -61,9 +61,21 @@ __all__ = [
     "weighting",
     "weighted_psd",
     "weighted_rms",
+    "DIRECTION_WEIGHTINGS",
+    "floor_weighting",
 ]
 
 STANDARDS = ("EN 12299", "ISO 2631-1", "ISO 2631-4")
+DIRECTION_WEIGHTINGS: dict[str, dict[str, str]] = {
+    "EN 12299": {"x": "Wd", "y": "Wd", "z": "Wb"},
+    "ISO 2631-4": {"x": "Wd", "y": "Wd", "z": "Wb"},
+    "ISO 2631-1": {"x": "Wd", "y": "Wd", "z": "Wk"},
+}
+"""Floor (seated / standing passenger) weighting per standard and direction: EN 12299
+§6 and Annex A and ISO 2631-4:2001 weight vertical floor acceleration with Wb, ISO
+2631-1:1997 Table 1 with Wk; horizontal with Wd in all three.  The one such map in
+rideq (:func:`floor_weighting`)."""
+
 _Q_BUTTERWORTH = 1.0 / math.sqrt(2.0)
 _ALIASES = {
     "en12299": "EN 12299",
@@ -96,6 +108,19 @@ def normalize_standard(standard: str) -> tuple[str, str | None]:
     if key not in _ALIASES:
         raise InputError(f"standard: unknown standard {standard!r} (expected one of {STANDARDS})")
     return _ALIASES[key], year
+
+
+def floor_weighting(direction: str, standard: str = "EN 12299") -> str:
+    """Name of the floor weighting of ``direction`` (``"x"``, ``"y"``, ``"z"``) under
+    ``standard`` (any spelling :func:`normalize_standard` accepts): Wb or Wk for z, Wd
+    for x and y (:data:`DIRECTION_WEIGHTINGS`)."""
+    std, _ = normalize_standard(standard)
+    names = DIRECTION_WEIGHTINGS[std]
+    if direction not in names:
+        raise InputError(
+            f"direction: expected one of {', '.join(map(repr, names))}, got {direction!r}"
+        )
+    return names[direction]
 
 
 # --------------------------------------------------------------- building blocks

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.signal import find_peaks
 
+from ..excitation import track_response, wheel_line_powers
 from ..response import frequency_response
-from ..speedsweep import track_response, wheel_line_powers
 from .estimate import WelchEstimate, band_edges, expected_bands, expected_welch
 
 __all__ = [

@@ -606,8 +606,17 @@ def psd_at_speeds(
                 mline = ax.axvline(fm, color="0.45", lw=0.7, ls=":", label="_mode")
                 handles.setdefault("carbody modes (dotted)", mline)
                 if a == 0 and b == 0 or (b == 0 and d != dirs[0]):
-                    ax.text(fm, 0.03, f" {name}", rotation=90, fontsize=6.5, color="0.35",
-                            transform=ax.get_xaxis_transform(), va="bottom", ha="center")
+                    ax.text(
+                        fm,
+                        0.03,
+                        f" {name}",
+                        rotation=90,
+                        fontsize=6.5,
+                        color="0.35",
+                        transform=ax.get_xaxis_transform(),
+                        va="bottom",
+                        ha="center",
+                    )
             ax.set_title(f"{loc}, {_DIRECTION_WORD.get(d, d)}", fontsize=9)
             ax.grid(True, which="both", alpha=0.25)
             ax.set_xlim(lo, hi)
@@ -631,7 +640,9 @@ def psd_at_speeds(
     skipped = [v for i, v in zip(idx, speeds, strict=True) if not ok[i]]
     if skipped:
         fig.text(
-            0.01, 0.005, "unstable, not shown: " + ", ".join(f"{v:g}" for v in skipped) + " km/h",
+            0.01,
+            0.005,
+            "unstable, not shown: " + ", ".join(f"{v:g}" for v in skipped) + " km/h",
             fontsize=8,
         )
     fig.tight_layout(rect=(0, 0.02, 1, 0.93))
@@ -686,8 +697,14 @@ def psd_with_iso2631(
             ab = exposure_boundary(nominal, "vertical" if d == "z" else "horizontal", boundary, e)
             level = ab**2 / width
             edges = np.column_stack([bands.lower, bands.upper]).ravel()
-            ax.loglog(edges, np.repeat(level, 2), color=f"C{k + 1}", lw=1.1, ls="--",
-                      label=f"{boundary}, {e} (a_b²/Δf)")
+            ax.loglog(
+                edges,
+                np.repeat(level, 2),
+                color=f"C{k + 1}",
+                lw=1.1,
+                ls="--",
+                label=f"{boundary}, {e} (a_b²/Δf)",
+            )
         ax.set_xlim(0.8, 90.0)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("PSD [(m/s²)²/Hz]")
@@ -746,15 +763,23 @@ def transmissibility(
             d = parts[-1]
             if direction_of.get(kind) is not None and direction_of[kind] != d:
                 continue
-            ax.loglog(f, np.abs(h[:, j]), color=f"C{k}", lw=1.0,
-                      ls="-" if d == "z" else "--",
-                      label=f"{location} {d} per unit {kind}")
+            ax.loglog(
+                f,
+                np.abs(h[:, j]),
+                color=f"C{k}",
+                lw=1.0,
+                ls="-" if d == "z" else "--",
+                label=f"{location} {d} per unit {kind}",
+            )
     for _name, fm in _carbody_mode_marks(veh, float(f[-1])):
         ax.axvline(fm, color="0.5", lw=0.6, ls=":")
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("|H| [(m/s²)/m]")
-    ax.set_title(f"{veh.name}: carbody {location} acceleration per unit irregularity, "
-                 f"{speed_kmh:g} km/h (dotted: carbody modes)", fontsize=9)
+    ax.set_title(
+        f"{veh.name}: carbody {location} acceleration per unit irregularity, "
+        f"{speed_kmh:g} km/h (dotted: carbody modes)",
+        fontsize=9,
+    )
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -891,8 +916,9 @@ def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> 
         ax.grid(True, alpha=0.25)
     # one legend for the figure: colour = location (N_MV panel too), line style = direction
     handles, labels = axes[1].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 6), fontsize=8,
-               frameon=False)
+    fig.legend(
+        handles, labels, loc="upper center", ncol=min(len(labels), 6), fontsize=8, frameon=False
+    )
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     return fig
 
@@ -1011,8 +1037,14 @@ def third_octave_at_speed(
     for ax in axes[0]:  # one legend for the figure
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             handles.setdefault(lab, h)
-    fig.legend(list(handles.values()), list(handles.keys()), loc="lower center",
-               ncol=min(len(handles), 6), fontsize=8, frameon=False)
+    fig.legend(
+        list(handles.values()),
+        list(handles.keys()),
+        loc="lower center",
+        ncol=min(len(handles), 6),
+        fontsize=8,
+        frameon=False,
+    )
     fig.suptitle(
         f"{a['standard']} boundaries [{a['confidence']}: not checked against the standard's text]",
         fontsize=9,

@@ -169,9 +169,7 @@ def choice_lines(results: list[dict]) -> list[str]:
         c = rs[0]["choice"]
         speeds = [r["speed_kmh"] for r in rs]
         finite = [v for v in speeds if math.isfinite(v)]
-        agree = (not finite) or (
-            len(finite) == len(speeds) and max(finite) <= 1.01 * min(finite)
-        )
+        agree = (not finite) or (len(finite) == len(speeds) and max(finite) <= 1.01 * min(finite))
         parts = "; ".join(
             f"{r['reading']}{' [used]' if r['used'] else ''}: {_result(r)}" for r in rs
         )

@@ -494,11 +494,13 @@ def _eigen_section(vehicle, speed: float, fmax: float = 40.0) -> str:
     rows = []
     for i, r in df.iterrows():
         if r.kind == "real root":
-            rows.append([int(i), "real root", "", "", f"{r.time_constant_s:.4g}", r.real_part,
-                         r.label])
+            rows.append(
+                [int(i), "real root", "", "", f"{r.time_constant_s:.4g}", r.real_part, r.label]
+            )
         else:
-            rows.append([int(i), "oscillatory", r.frequency_hz, r.damping_ratio, "",
-                         r.real_part, r.label])
+            rows.append(
+                [int(i), "oscillatory", r.frequency_hz, r.damping_ratio, "", r.real_part, r.label]
+            )
     n_real = int((df.kind == "real root").sum())
     return _para(
         f"Eigenvalues λ of the state matrix at {speed * 3.6:g} km/h (the worst speed), "
@@ -521,9 +523,7 @@ def _eigen_section(vehicle, speed: float, fmax: float = 40.0) -> str:
     )
 
 
-def _third_octave_section(
-    ds: xr.Dataset, worst: dict, exposures: Sequence[str]
-) -> tuple[str, str]:
+def _third_octave_section(ds: xr.Dataset, worst: dict, exposures: Sequence[str]) -> tuple[str, str]:
     """(text under the figure, band table) of the one-third-octave comparison."""
     from .console import n_mv_label
 

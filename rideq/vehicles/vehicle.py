@@ -699,7 +699,11 @@ def _equipment(items, path, where, length=None) -> tuple:
                     item["mass"], "mass", kind="positive", unit="kg", where=ctx, magnitude=True
                 ),  # fmt: skip
                 frequency=V.number(
-                    item["frequency"], "frequency", kind="positive", unit="Hz", where=ctx,
+                    item["frequency"],
+                    "frequency",
+                    kind="positive",
+                    unit="Hz",
+                    where=ctx,
                     magnitude=True,
                 ),  # fmt: skip
                 damping=V.number(

@@ -12,8 +12,10 @@ import numpy as np
 import pytest
 
 import rideq
+import rideq.excitation
+from rideq._validate import default_frequency
+from rideq.excitation import track_response
 from rideq.response import RESIDUAL_LIMIT, output_psd
-from rideq.speedsweep import default_frequency, track_response
 
 TRACK = rideq.load_track("german-low")
 V = 200 / 3.6
@@ -87,7 +89,7 @@ def test_random_parameters_pass_their_check_or_are_flagged():
     for _ in range(24):
         ch = {p: base.params[p] * 10.0 ** rng.uniform(-30, 30) for p in ("kp", "ks", "cp", "cs")}
         lin = base.with_changes(**ch).assemble(V)
-        S = {k: rideq.speedsweep.input_psd(TRACK, k, f, V) for k in lin.kinds}
+        S = {k: rideq.excitation.input_psd(TRACK, k, f, V) for k in lin.kinds}
         auto = output_psd(lin, S, f)
         assert auto.stable  # passive: no creep
         if not auto.accurate:
@@ -107,7 +109,7 @@ def test_residual_check_sees_a_wrong_solve(monkeypatch):
 
     lin = rideq.load_vehicle("aalrt").assemble(V)
     f = default_frequency(20.0, 0.1)
-    S = {k: rideq.speedsweep.input_psd(TRACK, k, f, V) for k in lin.kinds}
+    S = {k: rideq.excitation.input_psd(TRACK, k, f, V) for k in lin.kinds}
     good = output_psd(lin, S, f)
     real_eig = resp._eig
 

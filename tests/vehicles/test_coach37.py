@@ -261,9 +261,9 @@ def test_eigenvalues_continuous_in_speed(gs):
 def test_time_domain_reproduces_psd_at_a_stable_speed(gs):
     """rideq.simulate vs the frequency domain at 80 km/h on German low, vertical and lateral:
     r.m.s. within 3 %, median Welch/PSD ratio within 0.9-1.1 over 0.5-20 Hz (issue 2)."""
+    from rideq.excitation import input_psd
     from rideq.response import response_psd
     from rideq.simulate import simulate
-    from rideq.speedsweep import input_psd
 
     # both paths convert the ORE cross-level angle into the height difference Δh = 2b·φ
     trk = rideq.load_track("german-low")

@@ -80,7 +80,7 @@ def test_applicability_by_role_and_direction():
 
 def test_sweep_understands_the_periodic_component():
     """A sinusoid a·cos(2πx/λ) in the sweep's input: its line adds a²/2 of variance."""
-    from rideq.speedsweep import input_psd
+    from rideq.excitation import input_psd
 
     trk = rideq.load_track("german-low")
     f = np.linspace(0.5, 20.0, 391)
@@ -139,7 +139,7 @@ def test_wheel_polygon_line_frequency_is_n_v_over_pi_d():
 def test_wheel_line_power_is_the_per_wheel_frf_squared_times_a2_over_2():
     """One wheel: P = |ω²H|²a²/2 with the hand-written quarter car; all wheels: the
     incoherent sum over wheels (here the second car does not move the sensor)."""
-    from rideq.speedsweep import track_response, wheel_line_powers
+    from rideq.excitation import track_response, wheel_line_powers
     from rideq.track import WheelPolygon
 
     V, a, D, n = 20.0, 1e-4, 0.9, 2
@@ -164,8 +164,8 @@ def test_wheel_line_power_is_the_per_wheel_frf_squared_times_a2_over_2():
 def test_wheel_lines_are_incoherent_between_wheels():
     """On a rigid body seen by two wheels, the line power is |H₁|² + |H₂|² — not the
     coherent |H₁ + H₂ e^{−iωτ}|² of a track feature met by both."""
+    from rideq.excitation import wheel_line_powers
     from rideq.response import channel_response
-    from rideq.speedsweep import wheel_line_powers
     from rideq.track import WheelPolygon
 
     veh = rideq.load_vehicle("shinkansen100")
