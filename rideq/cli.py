@@ -134,15 +134,16 @@ def _cmd_sweep(args) -> int:
 def _print_sweep_table(ds) -> None:
     """The sweep table on stdout, each flag on stderr and as a footnote under the table."""
     from ._stored import stored_vehicle
-    from .analysis.stability import sweep_flags
+    from .report.stability import flag_lines
 
     try:
         vehicle = stored_vehicle(ds.attrs)
     except Exception:  # noqa: BLE001  (the flags are shown even if the description is not)
         vehicle = None
-    flags = sweep_flags(ds, vehicle)
-    for fl in flags:
-        sys.stderr.write(f"rideq: warning: {fl.text}\n")
+    lines = flag_lines(ds, vehicle)
+    flags = [fl for fl, _ in lines]
+    for _, text in lines:
+        sys.stderr.write(f"rideq: warning: {text}\n")
     from .report.console import n_mv_label, sweep_table_text
 
     comfort = "wz" in ds and "n_mv" in ds
@@ -152,8 +153,8 @@ def _print_sweep_table(ds) -> None:
         + (f", Sperling Wz and {n_mv_label(ds, standard=True)} (P95 basis)" if comfort else "")
     )
     print(sweep_table_text(ds, flags=flags))
-    for fl in flags:
-        print(f"  {fl.mark}: {fl.text}")
+    for fl, text in lines:
+        print(f"  {fl.mark}: {text}")
 
 
 def _parse_band(text: str) -> tuple[float, float]:
@@ -359,7 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ss.add_argument("--report", default=None, metavar="HTML", help="also write the HTML report")
     ss.set_defaults(func=_cmd_sweep)
-    from .analysis import command as critical_command
+    from .commands import critical_speeds as critical_command
 
     critical_command.add_parser(sub)
     from .report import command as report_command

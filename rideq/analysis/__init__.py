@@ -4,8 +4,9 @@ hunting (critical) speed, parameter studies.
 :mod:`~rideq.analysis.eigen` — complex eigenvalues, frequencies, damping ratios
 and mode labels at each speed (:func:`modal_analysis`, :func:`modes_vs_speed`,
 :func:`track_modes`) and the critical speed by root bracketing
-(:func:`critical_speed`); :mod:`~rideq.analysis.command` — ``rideq
-critical-speeds``; :mod:`~rideq.analysis.study` — parameter studies (on Dask);
+(:func:`critical_speed`); :mod:`~rideq.analysis.stability` — stability
+as data (unstable modes, sweep flags, the memoised hunting speed, stability by
+reading); :mod:`~rideq.analysis.study` — parameter studies (on Dask);
 :mod:`~rideq.analysis.optimise` — critical point and damping optimisation (seed 002);
 :mod:`~rideq.analysis.critical` — critical-velocity tables;
 :mod:`~rideq.analysis.passenger_load` — Carlbom's passenger-load tools.

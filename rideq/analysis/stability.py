@@ -1,17 +1,28 @@
-"""What is unstable or doubtful in a result, in words the user reads.
+"""Stability of a vehicle and of a sweep, as data: the one stability module.
 
-An unstable speed is described by what is unstable — which modes, at what
-frequency, with what real part Re λ — and called *hunting* only for a creep
-mode of a model with wheel–rail creep (linear creep acts in the lateral plane
-only, so a vertical model is never hunting).  :func:`sweep_flags` lists every
-flag of a sweep Dataset (unstable, undecidable, undamped, inaccurate,
-unresolved) with a one-letter mark for the table rows; the CLI prints them on
-stderr and under the table, the HTML report in its warnings.
+* :func:`unstable_modes` — which modes have Re λ ≥ 0 at a speed (frequency, real
+  part, dominant DOFs, and whether it is *hunting*: a creep mode of a model with
+  wheel–rail creep, :func:`is_creep_mode`; linear creep acts in the lateral plane
+  only, so a vertical model never hunts);
+* :func:`sweep_flags` — every flag of a sweep Dataset as a :class:`Flag` (kind,
+  one-letter mark, the rows it marks, its numbers): unstable, undecidable,
+  undamped, inaccurate, unresolved, and speeds with no track input on the band;
+* :func:`hunting_speed` — :func:`rideq.analysis.critical_speed` memoised per
+  vehicle definition, used by ``rideq critical-speeds``, the report's
+  critical-velocity table and :func:`stability_by_choice` alike, so that a
+  vehicle with one documented choice costs one scan per reading;
+* :func:`stability_by_choice` — the critical speed under every reading of a
+  parameter that declares readings (:class:`rideq.vehicles.families.Param`
+  ``readings``: the family knows its ambiguous sources).
+
+The words the user reads are :mod:`rideq.report.stability`'s.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from collections import OrderedDict
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -19,9 +30,11 @@ __all__ = [
     "has_creep",
     "is_creep_mode",
     "unstable_modes",
-    "describe_instability",
     "Flag",
     "sweep_flags",
+    "modelling_choices",
+    "hunting_speed",
+    "stability_by_choice",
 ]
 
 
@@ -77,44 +90,40 @@ def unstable_modes(vehicle, speed: float) -> list[dict]:
     ]
 
 
-def describe_instability(vehicle, speeds_kmh, limit: int = 3) -> str:
-    """One sentence on what is unstable at the lowest of ``speeds_kmh``: which modes
-    (frequency, dominant DOFs, Re λ) and, only for creep modes, that it is hunting."""
-    speeds = [float(v) for v in speeds_kmh]
-    at = ", ".join(f"{v:g}" for v in speeds)
-    try:
-        modes = unstable_modes(vehicle, min(speeds) / 3.6)
-    except Exception as exc:  # noqa: BLE001  (the description must not hide the flag)
-        return f"linearly unstable at {at} km/h (the unstable modes could not be analysed: {exc})"
-    if not modes:
-        return (
-            f"unstable at {at} km/h by the solver's tolerance, though no eigenvalue has "
-            "Re > 0 at the lowest of them (marginal stability: extreme parameters?)"
-        )
-    parts = [
-        f"{m['frequency']:.3g} Hz {m['label']} (Re = {m['real']:+.3g} 1/s"
-        + (", hunting)" if m["hunting"] else ")")
-        for m in modes[:limit]
-    ]
-    more = f" and {len(modes) - limit} more" if len(modes) > limit else ""
-    return (
-        f"linearly unstable at {at} km/h; at {min(speeds):g} km/h the unstable mode"
-        f"{'s are' if len(modes) > 1 else ' is'} " + "; ".join(parts) + more
-    )
-
-
 @dataclass(frozen=True)
 class Flag:
-    """A flag of a sweep: ``mark`` (one letter for table rows), ``rows`` (bool per
-    speed, which rows it marks) and ``text`` (one sentence)."""
+    """A flag of a sweep, as data.
 
+    Attributes
+    ----------
+    kind : ``"unstable"``, ``"undecidable"``, ``"undamped"``, ``"inaccurate"``,
+        ``"unresolved"`` or ``"unexcited"``
+    mark : one letter for table rows (``U``, ``?``, ``D``, ``A``, ``R``, ``N``)
+    rows : bool per speed, the rows it marks
+    data : its numbers: ``speeds_kmh`` (the flagged speeds), and by kind
+        ``modes`` / ``error`` (unstable: :func:`unstable_modes` at the lowest),
+        ``modes_hz`` (undamped, unresolved), ``residual`` and ``limit``
+        (inaccurate), ``accurate_checked`` (the Dataset has ``accurate``)
+    """
+
+    kind: str
     mark: str
     rows: np.ndarray
-    text: str
+    data: dict = field(default_factory=dict)
 
 
-def _kmh(values) -> str:
-    return ", ".join(f"{v:g}" for v in np.round(np.asarray(values, dtype=float), 3))
+def _unstable_flag(vehicle, kmh, rows) -> Flag:
+    data: dict = {"speeds_kmh": kmh[rows].tolist()}
+    if vehicle is not None:
+        try:
+            data["modes"] = unstable_modes(vehicle, float(kmh[rows].min()) / 3.6)
+        except Exception as exc:  # noqa: BLE001  (the description must not hide the flag)
+            data["error"] = str(exc)
+    return Flag("unstable", "U", rows, data)
+
+
+def _bool(ds, name: str, default: np.ndarray) -> np.ndarray:
+    return np.asarray(ds[name].values, dtype=bool) if name in ds.variables else default
 
 
 def sweep_flags(ds, vehicle=None) -> list[Flag]:
@@ -122,39 +131,27 @@ def sweep_flags(ds, vehicle=None) -> list[Flag]:
 
     Parameters
     ----------
-    ds : sweep Dataset (``stable``; ``accurate``, ``residual`` and the attrs
-        ``undamped_modes_hz``, ``unresolved_modes_hz`` where the engine writes them)
-    vehicle : the sweep's Vehicle, to say which modes are unstable (None: not said)
+    ds : sweep Dataset (``stable``; ``accurate``, ``excited``, ``residual`` and the
+        attrs ``undamped_modes_hz``, ``unresolved_modes_hz`` where the engine writes them)
+    vehicle : the sweep's Vehicle, to find which modes are unstable (None: not found)
 
     Returns
     -------
     list of Flag
         ``U`` linearly unstable, ``?`` stability undecidable, ``D`` undamped mode
         (PSD peak unbounded, grid-dependent), ``A`` failed accuracy check, ``R``
-        modes narrower than the frequency step.
+        modes narrower than the frequency step, ``N`` no track input on the band.
     """
     kmh = np.asarray(ds.speed_kmh.values, dtype=float)
     stable = np.asarray(ds.stable.values, dtype=bool)
     has_acc = "accurate" in ds.variables
-    acc = np.asarray(ds["accurate"].values, dtype=bool) if has_acc else np.ones_like(stable)
+    acc = _bool(ds, "accurate", np.ones_like(stable))
     out: list[Flag] = []
-    unstable = ~stable & acc
-    if unstable.any():
-        text = (
-            describe_instability(vehicle, kmh[unstable])
-            if vehicle is not None
-            else f"linearly unstable at {_kmh(kmh[unstable])} km/h"
-        )
-        out.append(Flag("U", unstable, text + "; those speeds are NaN (stable = False)"))
-    undecided = ~stable & ~acc
-    if undecided.any():
+    if (~stable & acc).any():
+        out.append(_unstable_flag(vehicle, kmh, ~stable & acc))
+    if (~stable & ~acc).any():
         out.append(
-            Flag(
-                "?",
-                undecided,
-                f"stability undecidable at {_kmh(kmh[undecided])} km/h: eigenvalues with "
-                "Re > 0 lie within their numerical error (extreme parameters?); NaN",
-            )
+            Flag("undecidable", "?", ~stable & ~acc, {"speeds_kmh": kmh[~stable & ~acc].tolist()})
         )
     limit = float(ds["accurate"].attrs.get("residual_limit", np.inf)) if has_acc else np.inf
     residual = (
@@ -166,38 +163,115 @@ def sweep_flags(ds, vehicle=None) -> list[Flag]:
     undamped = str(ds.attrs.get("undamped_modes_hz", "")).strip()
     if undamped:
         rows = failed & ~(residual > limit) if has_acc else stable
-        out.append(
-            Flag(
-                "D",
-                rows,
-                f"undamped mode(s) at {undamped} Hz: the PSD there is unbounded and its "
-                "value depends on the frequency grid"
-                + (
-                    "; those speeds are NaN (accurate = False)"
-                    if has_acc
-                    else "; the values marked D change with --df: do not use them"
-                ),
-            )  # fmt: skip
-        )
+        out.append(Flag("undamped", "D", rows, {"modes_hz": undamped, "accurate_checked": has_acc}))
     bad = failed & (residual > limit)
     if bad.any():
-        out.append(
-            Flag(
-                "A",
-                bad,
-                f"the solve failed its accuracy check at {_kmh(kmh[bad])} km/h (relative "
-                f"residual up to {np.nanmax(residual[bad]):.1e} > {limit:g}: extreme "
-                "parameters?); NaN (accurate = False)",
-            )
-        )
+        data = {"speeds_kmh": kmh[bad].tolist(), "residual": float(np.nanmax(residual[bad]))}
+        out.append(Flag("inaccurate", "A", bad, {**data, "limit": limit}))
     unresolved = str(ds.attrs.get("unresolved_modes_hz", "")).strip()
     if unresolved:
-        out.append(
-            Flag(
-                "R",
-                np.zeros(kmh.size, dtype=bool),
-                f"mode(s) at {unresolved} Hz are narrower than the frequency step: their "
-                "peaks are under-resolved; refine --df",
+        rows = np.zeros(kmh.size, dtype=bool)
+        out.append(Flag("unresolved", "R", rows, {"modes_hz": unresolved}))
+    quiet = stable & acc & ~_bool(ds, "excited", np.ones_like(stable))
+    if quiet.any():
+        out.append(Flag("unexcited", "N", quiet, {"speeds_kmh": kmh[quiet].tolist()}))
+    return out
+
+
+# --------------------------------------------------------------------- the hunting speed
+_HUNTING: OrderedDict = OrderedDict()
+_HUNTING_SIZE = 16  # vehicle definitions kept (each entry: one scan's modal results)
+
+
+def _definition_key(vehicle, speeds) -> tuple | None:
+    """A key naming the vehicle's full definition and the scan grid (None: not keyable)."""
+    try:
+        text = json.dumps(vehicle.to_dict(), sort_keys=True)
+    except (AttributeError, TypeError, ValueError):
+        return None
+    grid = None if speeds is None else tuple(float(v) for v in speeds)
+    return (id(vehicle.family), text, grid)  # the family object too: a re-registered name
+
+
+def hunting_speed(vehicle, speeds=None):
+    """:func:`rideq.analysis.critical_speed` of ``vehicle``, memoised per definition.
+
+    Parameters
+    ----------
+    vehicle : a :class:`~rideq.vehicles.Vehicle`
+    speeds : scan grid [m/s] (default that of :func:`~rideq.analysis.critical_speed`)
+
+    Returns
+    -------
+    rideq.analysis.CriticalSpeed
+        The same (frozen) object for every vehicle with the same full definition
+        (:meth:`~rideq.vehicles.Vehicle.to_dict`: parameters, attachments,
+        changes) and grid in this process; the last 16 definitions are kept.
+    """
+    from . import eigen
+
+    key = _definition_key(vehicle, speeds)
+    if key is None:
+        return eigen.critical_speed(vehicle, speeds)
+    hit = _HUNTING.get(key)
+    if hit is None:
+        hit = _HUNTING[key] = eigen.critical_speed(vehicle, speeds)
+        while len(_HUNTING) > _HUNTING_SIZE:
+            _HUNTING.popitem(last=False)
+    else:
+        _HUNTING.move_to_end(key)
+    return hit
+
+
+def modelling_choices(vehicle) -> list[tuple[str, object]]:
+    """(name, :class:`~rideq.vehicles.families.Param`) of the vehicle's parameters that
+    declare readings (documented modelling choices), in declaration order."""
+    return [
+        (name, p)
+        for name, p in vehicle.family.params.items()
+        if getattr(p, "readings", None) and name in vehicle.params
+    ]
+
+
+def stability_by_choice(vehicle, speeds=None) -> list[dict]:
+    """The linear critical (hunting) speed of ``vehicle`` under every reading.
+
+    Parameters
+    ----------
+    vehicle : a :class:`~rideq.vehicles.Vehicle`
+    speeds : scan grid [m/s] (default that of :func:`rideq.analysis.critical_speed`,
+        5–200 m/s)
+
+    Returns
+    -------
+    list of dict
+        One per (parameter with readings, reading): ``parameter``, ``title`` and
+        ``source`` (from the family's declaration), ``value``, ``reading``,
+        ``used`` (the vehicle's own value), ``speed_kmh`` [km/h] (NaN: no
+        instability in the scan), ``frequency_hz`` [Hz], ``label``, ``scan_kmh``
+        (low, high) [km/h].  Empty for a vehicle without lateral dynamics or
+        without such a parameter.
+    """
+    if "y" not in getattr(vehicle, "directions", ()):
+        return []
+    out: list[dict] = []
+    for name, p in modelling_choices(vehicle):
+        used = vehicle.params[name]
+        for value, reading in p.readings.items():
+            veh = vehicle if value == used else vehicle.with_changes(**{name: value})
+            cs = hunting_speed(veh, speeds)
+            out.append(
+                {
+                    "parameter": name,
+                    "title": p.reading_title or p.description,
+                    "source": p.reading_source,
+                    "value": value,
+                    "reading": reading,
+                    "used": value == used,
+                    "speed_kmh": cs.speed_kmh if cs.found else float("nan"),
+                    "frequency_hz": cs.frequency if cs.found else float("nan"),
+                    "label": cs.label if cs.found else "",
+                    "scan_kmh": (float(cs.scan_speeds[0]) * 3.6, float(cs.scan_speeds[-1]) * 3.6),
+                }
             )
-        )
     return out

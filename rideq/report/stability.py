@@ -1,151 +1,111 @@
-"""Stability results that hinge on a documented modelling choice, shown both ways.
+"""Stability in words: the sentences for the terminal and the report.
 
-Some vehicle files carry a switch between two readings of a source whose text
-admits both.  When the reading changes whether (or where) the vehicle hunts,
-a single "stable" is not an honest answer: :func:`stability_by_choice` computes
-the linear critical speed for every reading and :func:`choice_lines` words the
-result for the terminal and the report.
-
-:func:`hunting_speed` is :func:`rideq.analysis.critical_speed` computed once per
-vehicle definition in a process: the report's critical-velocity table, every
-reading here and the terminal note of ``rideq sweep --report`` share one scan
-per (vehicle, reading) instead of repeating it.
-
-:data:`MODELLING_CHOICES` lists the switches (a parameter of the vehicle
-family, its readings and the source of the ambiguity).
+The numbers are :mod:`rideq.analysis.stability`'s (unstable modes, sweep flags as
+data, the memoised hunting speed, stability under every documented reading); this
+module only words them: :func:`flag_text` (one sentence per sweep flag),
+:func:`describe_instability` (which modes are unstable, and *hunting* only for a
+creep mode), :func:`choice_lines` and :func:`stability_note` (a result that
+hinges on a documented modelling choice, shown both ways).
 """
 
 from __future__ import annotations
 
-import json
 import math
-from collections import OrderedDict
-from dataclasses import dataclass
+
+import numpy as np
+
+from ..analysis.stability import stability_by_choice, sweep_flags, unstable_modes
 
 __all__ = [
-    "MODELLING_CHOICES",
-    "ModellingChoice",
+    "describe_instability",
+    "flag_text",
+    "flag_lines",
     "choice_lines",
-    "hunting_speed",
-    "stability_by_choice",
     "stability_note",
 ]
 
 
-@dataclass(frozen=True)
-class ModellingChoice:
-    """A vehicle parameter that selects between readings of an ambiguous source.
-
-    Attributes
-    ----------
-    parameter : the vehicle parameter (a flag)
-    title : what it decides
-    readings : value → name of each reading
-    source : where the ambiguity is
-    """
-
-    parameter: str
-    title: str
-    readings: dict
-    source: str
+def _kmh(values) -> str:
+    return ", ".join(f"{v:g}" for v in np.round(np.asarray(values, dtype=float), 3))
 
 
-MODELLING_CHOICES = (
-    ModellingChoice(
-        "lateral_track",
-        "lateral track flexibility",
-        {0: "literal (parallel to creep)", 1: "series (rail node under each wheel)"},
-        "Sharma (2014) eqs (5)-(6): the lateral track stiffness and damping can be read "
-        "as acting in parallel with creep or in series with it",
-    ),
-)
+def _instability_words(speeds, modes, error, limit: int = 3) -> str:
+    at = _kmh(speeds)
+    if error is not None:
+        return f"linearly unstable at {at} km/h (the unstable modes could not be analysed: {error})"
+    if modes is None:
+        return f"linearly unstable at {at} km/h"
+    if not modes:
+        return (
+            f"unstable at {at} km/h by the solver's tolerance, though no eigenvalue has "
+            "Re > 0 at the lowest of them (marginal stability: extreme parameters?)"
+        )
+    parts = [
+        f"{m['frequency']:.3g} Hz {m['label']} (Re = {m['real']:+.3g} 1/s"
+        + (", hunting)" if m["hunting"] else ")")
+        for m in modes[:limit]
+    ]
+    more = f" and {len(modes) - limit} more" if len(modes) > limit else ""
+    return (
+        f"linearly unstable at {at} km/h; at {min(speeds):g} km/h the unstable mode"
+        f"{'s are' if len(modes) > 1 else ' is'} " + "; ".join(parts) + more
+    )
 
 
-_HUNTING: OrderedDict = OrderedDict()
-_HUNTING_SIZE = 16  # vehicle definitions kept (each entry: one scan's modal results)
-
-
-def _definition_key(vehicle, speeds) -> tuple | None:
-    """A key naming the vehicle's full definition and the scan grid (None: not keyable)."""
+def describe_instability(vehicle, speeds_kmh, limit: int = 3) -> str:
+    """One sentence on what is unstable at the lowest of ``speeds_kmh``: which modes
+    (frequency, dominant DOFs, Re λ) and, only for creep modes, that it is hunting."""
+    speeds = [float(v) for v in speeds_kmh]
     try:
-        text = json.dumps(vehicle.to_dict(), sort_keys=True)
-    except (AttributeError, TypeError, ValueError):
-        return None
-    grid = None if speeds is None else tuple(float(v) for v in speeds)
-    return (id(vehicle.family), text, grid)  # the family object too: a re-registered name
+        modes, error = unstable_modes(vehicle, min(speeds) / 3.6), None
+    except Exception as exc:  # noqa: BLE001  (the description must not hide the flag)
+        modes, error = None, exc
+    return _instability_words(speeds, modes, error, limit)
 
 
-def hunting_speed(vehicle, speeds=None):
-    """:func:`rideq.analysis.critical_speed` of ``vehicle``, memoised per definition.
+def flag_text(flag) -> str:
+    """The sentence of one :class:`rideq.analysis.stability.Flag`."""
+    d = flag.data
+    at = _kmh(d.get("speeds_kmh", ()))
+    if flag.kind == "unstable":
+        words = _instability_words(d["speeds_kmh"], d.get("modes"), d.get("error"))
+        return words + "; those speeds are NaN (stable = False)"
+    if flag.kind == "undecidable":
+        return (
+            f"stability undecidable at {at} km/h: eigenvalues with Re > 0 lie within their "
+            "numerical error (extreme parameters?); NaN"
+        )
+    if flag.kind == "undamped":
+        tail = (
+            "; those speeds are NaN (accurate = False)"
+            if d.get("accurate_checked", True)
+            else "; the values marked D change with --df: do not use them"
+        )
+        return (
+            f"undamped mode(s) at {d['modes_hz']} Hz: the PSD there is unbounded and its "
+            "value depends on the frequency grid" + tail
+        )
+    if flag.kind == "inaccurate":
+        return (
+            f"the solve failed its accuracy check at {at} km/h (relative residual up to "
+            f"{d['residual']:.1e} > {d['limit']:g}: extreme parameters?); NaN (accurate = False)"
+        )
+    if flag.kind == "unresolved":
+        return (
+            f"mode(s) at {d['modes_hz']} Hz are narrower than the frequency step: their "
+            "peaks are under-resolved; refine --df"
+        )
+    if flag.kind == "unexcited":
+        return (
+            f"no track input on the frequency band at {at} km/h (the spectrum's wavelength "
+            "range maps outside the grid there): no comfort result, NaN (excited = False)"
+        )
+    raise ValueError(f"unknown flag kind {flag.kind!r}")
 
-    Parameters
-    ----------
-    vehicle : a :class:`~rideq.vehicles.Vehicle`
-    speeds : scan grid [m/s] (default that of :func:`~rideq.analysis.critical_speed`)
 
-    Returns
-    -------
-    rideq.analysis.CriticalSpeed
-        The same (frozen) object for every vehicle with the same full definition
-        (:meth:`~rideq.vehicles.Vehicle.to_dict`: parameters, attachments,
-        changes) and grid in this process; the last 16 definitions are kept.
-    """
-    from ..analysis import critical_speed
-
-    key = _definition_key(vehicle, speeds)
-    if key is None:
-        return critical_speed(vehicle, speeds)
-    hit = _HUNTING.get(key)
-    if hit is None:
-        hit = _HUNTING[key] = critical_speed(vehicle, speeds)
-        while len(_HUNTING) > _HUNTING_SIZE:
-            _HUNTING.popitem(last=False)
-    else:
-        _HUNTING.move_to_end(key)
-    return hit
-
-
-def stability_by_choice(vehicle, speeds=None) -> list[dict]:
-    """The linear critical (hunting) speed of ``vehicle`` under every reading.
-
-    Parameters
-    ----------
-    vehicle : a :class:`~rideq.vehicles.Vehicle`
-    speeds : scan grid [m/s] (default that of :func:`rideq.analysis.critical_speed`,
-        5–200 m/s)
-
-    Returns
-    -------
-    list of dict
-        One per (choice the vehicle has, reading): ``choice`` (the
-        :class:`ModellingChoice`), ``value``, ``reading``, ``used`` (the vehicle's
-        own value), ``speed_kmh`` [km/h] (NaN: no instability in the scan),
-        ``frequency_hz`` [Hz], ``label``, ``scan_kmh`` (low, high) [km/h].
-        Empty for a vehicle without lateral dynamics or without such a choice.
-    """
-    if "y" not in getattr(vehicle, "directions", ()):
-        return []
-    out: list[dict] = []
-    for choice in MODELLING_CHOICES:
-        if choice.parameter not in vehicle.params:
-            continue
-        used = vehicle.params[choice.parameter]
-        for value, reading in choice.readings.items():
-            veh = vehicle if value == used else vehicle.with_changes(**{choice.parameter: value})
-            cs = hunting_speed(veh, speeds)
-            out.append(
-                {
-                    "choice": choice,
-                    "value": value,
-                    "reading": reading,
-                    "used": value == used,
-                    "speed_kmh": cs.speed_kmh if cs.found else float("nan"),
-                    "frequency_hz": cs.frequency if cs.found else float("nan"),
-                    "label": cs.label if cs.found else "",
-                    "scan_kmh": (float(cs.scan_speeds[0]) * 3.6, float(cs.scan_speeds[-1]) * 3.6),
-                }
-            )
-    return out
+def flag_lines(ds, vehicle=None) -> list[tuple[object, str]]:
+    """(flag, sentence) for every flag of a sweep Dataset (:func:`sweep_flags`)."""
+    return [(fl, flag_text(fl)) for fl in sweep_flags(ds, vehicle)]
 
 
 def _result(r: dict) -> str:
@@ -158,15 +118,16 @@ def _result(r: dict) -> str:
 def choice_lines(results: list[dict]) -> list[str]:
     """One line per choice whose readings disagree on stability, naming both results.
 
+    ``results`` as :func:`rideq.analysis.stability.stability_by_choice` returns them.
     Choices whose readings agree (both stable, or critical speeds within 1 %) give
     a line saying the result does not depend on them.
     """
     lines = []
     by: dict[str, list[dict]] = {}
     for r in results:
-        by.setdefault(r["choice"].parameter, []).append(r)
+        by.setdefault(r["parameter"], []).append(r)
     for param, rs in by.items():
-        c = rs[0]["choice"]
+        title, source = rs[0]["title"], rs[0]["source"]
         speeds = [r["speed_kmh"] for r in rs]
         finite = [v for v in speeds if math.isfinite(v)]
         agree = (not finite) or (len(finite) == len(speeds) and max(finite) <= 1.01 * min(finite))
@@ -174,11 +135,11 @@ def choice_lines(results: list[dict]) -> list[str]:
             f"{r['reading']}{' [used]' if r['used'] else ''}: {_result(r)}" for r in rs
         )
         if agree:
-            lines.append(f"Stability does not depend on the {c.title} ({param}): {parts}.")
+            lines.append(f"Stability does not depend on the {title} ({param}): {parts}.")
         else:
             lines.append(
-                f"Stability depends on a modelling choice, the {c.title} ({param}; "
-                f"{c.source}): {parts}."
+                f"Stability depends on a modelling choice, the {title} ({param}; "
+                f"{source}): {parts}."
             )
     return lines
 

@@ -137,11 +137,11 @@ def sweep_warnings(
     from ..comfort._tables import load_table
 
     out: list[str] = []
-    from ..analysis.stability import sweep_flags
+    from .stability import flag_lines
 
-    for fl in sweep_flags(ds, vehicle):  # unstable (which modes), undamped, inaccurate
-        shaded = " (blank or shaded in the figures)" if fl.mark in "U?A" else ""
-        out.append(f"{fl.text[0].upper()}{fl.text[1:]}{shaded}.")
+    for fl, text in flag_lines(ds, vehicle):  # unstable (which modes), undamped, inaccurate
+        shaded = " (blank or shaded in the figures)" if fl.mark in "U?AN" else ""
+        out.append(f"{text[0].upper()}{text[1:]}{shaded}.")
     if table is not None and len(table):
         hunt = table[table.condition == "hunting"]
         for r in hunt.itertuples(index=False):
@@ -625,7 +625,7 @@ def sweep_report(
     table = None
     if veh is not None:
         from ..analysis.critical import critical_velocity_table
-        from .stability import hunting_speed
+        from ..analysis.stability import hunting_speed
 
         # the sweep's speeds widened by 20 % each way: near-misses show too; the
         # hunting scan is shared with the stability-by-choice note (one per reading)
@@ -640,7 +640,7 @@ def sweep_report(
     worst = F.worst_case(ds) if ok.any() else None
     choices = []
     if veh is not None:
-        from .stability import stability_by_choice
+        from ..analysis.stability import stability_by_choice
 
         choices = stability_by_choice(veh)
     warnings = notes + sweep_warnings(ds, veh, trk, table)

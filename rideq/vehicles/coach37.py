@@ -171,7 +171,13 @@ PARAMS = {
     "cSy": Param("N s/m", "soil lateral damping"),
     "cSSy": Param("N s/m", "subsoil lateral damping"),
     "lateral_track": Param(
-        "-", "lateral track flexibility: 0 literal (parallel), 1 series", kind=_FLAG
+        "-",
+        "lateral track flexibility: 0 literal (parallel), 1 series",
+        kind=_FLAG,
+        readings={0: "literal (parallel to creep)", 1: "series (rail node under each wheel)"},
+        reading_title="lateral track flexibility",
+        reading_source="Sharma (2014) eqs (5)-(6): the lateral track stiffness and damping "
+        "can be read as acting in parallel with creep or in series with it",
     ),
     "m_rail": Param("kg", "effective lateral track mass under one wheel (series reading)"),
     # wheel-rail contact

@@ -42,6 +42,12 @@ class Param:
 
     ``kind`` is ``"positive"`` (> 0), ``"nonnegative"`` (≥ 0), ``"list"``
     (non-empty list of numbers ≥ 0), ``"int"`` (integer ≥ 1) or ``"any"``.
+
+    A parameter that switches between readings of a source whose text admits
+    several (a documented modelling choice) declares them: ``readings`` value →
+    name of each reading, ``reading_title`` what the choice decides and
+    ``reading_source`` where the ambiguity is.  Stability is then computed under
+    every reading (:func:`rideq.analysis.stability.stability_by_choice`).
     """
 
     unit: str
@@ -49,6 +55,9 @@ class Param:
     required: bool = True
     kind: str = "positive"
     default: object = None
+    readings: dict | None = None
+    reading_title: str = ""
+    reading_source: str = ""
 
 
 @dataclass(frozen=True)

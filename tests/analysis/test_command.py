@@ -5,7 +5,7 @@ import argparse
 import pandas as pd
 import pytest
 
-from rideq.analysis import command
+from rideq.commands import critical_speeds as command
 from rideq.errors import InputError
 
 

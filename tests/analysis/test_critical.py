@@ -18,7 +18,6 @@ import pandas as pd
 import pytest
 
 import rideq
-from rideq.analysis import command
 from rideq.analysis.critical import (
     TABLE_COLUMNS,
     CarbodyMode,
@@ -32,6 +31,7 @@ from rideq.analysis.critical import (
     write_table,
 )
 from rideq.analysis.eigen import critical_speed
+from rideq.commands import critical_speeds as command
 from rideq.errors import InputError
 from rideq.response import frequency_response
 

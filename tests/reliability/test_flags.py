@@ -15,7 +15,8 @@ import pytest
 from reliability_helpers import run_main
 
 import rideq
-from rideq.analysis.stability import describe_instability, sweep_flags, unstable_modes
+from rideq.analysis.stability import sweep_flags, unstable_modes
+from rideq.report.stability import describe_instability
 from rideq.vehicles import load_vehicle
 
 

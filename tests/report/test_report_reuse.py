@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from rideq.analysis import critical_speed
-from rideq.report import stability as st
+from rideq.analysis import stability as st
+from rideq.report.stability import stability_note
 from rideq.vehicles import Vehicle, load_vehicle
 
 GRID = np.linspace(20.0, 80.0, 7)  # [m/s], coarse: the test is about reuse, not accuracy
@@ -21,7 +22,7 @@ def test_hunting_speed_is_critical_speed_computed_once_per_definition(monkeypatc
         calls.append(veh)
         return critical_speed(veh, speeds)
 
-    monkeypatch.setattr("rideq.analysis.critical_speed", counted)
+    monkeypatch.setattr("rideq.analysis.eigen.critical_speed", counted)
     monkeypatch.setattr(st, "_HUNTING", type(st._HUNTING)())
     veh = load_vehicle("icf_gs")
     first = st.hunting_speed(veh, GRID)
@@ -38,7 +39,7 @@ def test_hunting_speed_is_critical_speed_computed_once_per_definition(monkeypatc
     assert len(calls) == 3
     # every reading of the choice, then the terminal note: no scan repeated
     st.stability_by_choice(veh, GRID)
-    st.stability_note(rebuilt, GRID)
+    stability_note(rebuilt, GRID)
     assert len(calls) == 3
 
 

@@ -8,10 +8,14 @@ maxima and zeros, wheelbase-filter zeros, hunting).  ``--out`` writes that
 table as CSV, Markdown or HTML by the file extension; ``--scan-out`` writes the
 hunting scan (speed, stability, least damping ratio, mode) as CSV.
 
-The lead's :mod:`rideq.cli` registers it with::
+:mod:`rideq.cli` registers it with::
 
-    from .analysis import command as critical_command
-    critical_command.add_parser(sub)
+    from .commands import critical_speeds
+    critical_speeds.add_parser(sub)
+
+The hunting scan is :func:`rideq.analysis.stability.hunting_speed` (memoised):
+the scan printed, the stability note under every documented reading and the
+table share it, so a vehicle with one two-way choice costs two scans.
 
 User errors raise :class:`rideq.errors.InputError` (one line on stderr, exit 2);
 tables are written to a temporary file and renamed, so a failed run leaves no
@@ -25,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.stability import has_creep, hunting_speed, is_creep_mode
 from ..errors import InputError
-from .stability import has_creep, is_creep_mode
 
 __all__ = ["add_parser", "run", "parse_scan", "TABLE_EXTENSIONS"]
 
@@ -147,9 +151,9 @@ def _print_hunting(veh, cs, grid, modes: int) -> None:
 def run(args) -> int:
     """Run ``critical-speeds``; returns the exit code (0)."""
     from .._progress import task
+    from ..analysis.critical import critical_velocity_table, format_table_text, write_table
+    from ..report.stability import stability_note
     from ..vehicles import load_vehicle
-    from .critical import critical_velocity_table, format_table_text, write_table
-    from .eigen import critical_speed
 
     if args.modes < 1:
         raise InputError(f"--modes must be >= 1, got {args.modes}")
@@ -173,10 +177,8 @@ def run(args) -> int:
     cs = None
     if lateral:
         with task("hunting scan", "speeds"):
-            cs = critical_speed(veh, grid)
+            cs = hunting_speed(veh, grid)
         _print_hunting(veh, cs, grid, args.modes)
-        from ..report.stability import stability_note
-
         for line in stability_note(veh, grid):  # a documented reading that changes the answer
             print(line)
     else:
