@@ -346,6 +346,15 @@ def memory_limit() -> float:
 _SPERLING_DIRECTION = {"z": "vertical", "y": "lateral"}
 
 
+def _evaluated(ds: xr.Dataset) -> np.ndarray:
+    """Speeds with a result: stable, accurate and excited (bool per speed)."""
+    ok = np.asarray(ds.stable.values, dtype=bool)
+    for flag in ("accurate", "excited"):
+        if flag in ds:
+            ok = ok & np.asarray(ds[flag].values, dtype=bool)
+    return ok
+
+
 def add_comfort(
     ds: xr.Dataset, standard: str = "EN 12299", parameter_set: str | None = None
 ) -> xr.Dataset:
@@ -366,10 +375,7 @@ def add_comfort(
 
     f = ds.frequency.values
     psd = ds.psd.values
-    ok = np.asarray(ds.stable.values, dtype=bool)
-    for flag in ("accurate", "excited"):
-        if flag in ds:
-            ok = ok & np.asarray(ds[flag].values, dtype=bool)
+    ok = _evaluated(ds)
     dirs = [str(d) for d in ds.direction.values]
     shape = psd.shape[:3]
     wrms = np.full(shape, np.nan)
