@@ -12,23 +12,25 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
+__all__ = ["main", "parse_speeds", "atomic_write", "build_parser", "COMMANDS"]
 
-__all__ = ["main", "parse_speeds", "atomic_write"]
-
-from ._fileio import (  # noqa: E402  (atomic_write re-exported)
-    atomic_write,
-    commit_outputs,
-    write_text_atomic,
+from ._fileio import atomic_write  # noqa: E402  (re-exported)
+from ._progress import set_quiet  # noqa: E402
+from .commands import (  # noqa: E402
+    UsageError,  # noqa: E402
+    calibrate,
+    critical_speeds,
+    listing,
+    report,
+    sweep,
 )
-from ._progress import callback, set_quiet, task  # noqa: E402
+from .commands.sweep import MAX_SPEEDS, parse_speeds  # noqa: E402, F401  (re-exported)
 
-#: most speeds one ``rideq sweep`` accepts (use parameter studies for more)
-MAX_SPEEDS = 10_000
+#: the commands, one module each (rideq/commands/), in the order of ``rideq --help``
+COMMANDS = (listing, sweep, critical_speeds, report, calibrate)
 
 #: argparse destinations that name output files: declared to the output layer
 #: (:class:`rideq._fileio.OutputSet`), never overwritten without --force
@@ -39,298 +41,6 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
-
-
-class UsageError(Exception):
-    """A command-line mistake reported as one line (exit 2)."""
-
-
-def parse_speeds(text: str) -> np.ndarray:
-    """Parse ``"100:300:10"`` (start:stop:step, inclusive), ``"100,200"`` or ``"300"`` [km/h]."""
-    try:
-        if ":" in text:
-            parts = [float(p) for p in text.split(":")]
-            if len(parts) != 3:
-                raise ValueError
-            a, b, step = parts
-            if step <= 0 or b < a:
-                raise UsageError(f"--speeds {text!r}: need start <= stop and step > 0 (km/h)")
-            vals = np.arange(a, b + step * 1e-9 + step / 2, step)
-            vals = vals[vals <= b + 1e-9 * max(1.0, abs(b))]
-        else:
-            vals = np.array([float(p) for p in text.split(",") if p.strip()])
-    except ValueError:
-        raise UsageError(
-            f"--speeds {text!r}: expected start:stop:step or a comma list of km/h"
-        ) from None
-    if vals.size == 0 or np.any(~np.isfinite(vals)) or np.any(vals <= 0):
-        raise UsageError(f"--speeds {text!r}: speeds must be positive km/h")
-    if vals.size > MAX_SPEEDS:
-        raise UsageError(f"--speeds {text!r}: {vals.size} speeds; at most {MAX_SPEEDS} per sweep")
-    return vals
-
-
-def _cmd_list(args) -> int:
-    from .track import list_tracks, load_track
-    from .vehicles import list_vehicles, load_vehicle
-
-    print("vehicles:")
-    for n in list_vehicles():
-        print(f"  {n:<16} {load_vehicle(n).title}")
-    print("tracks:")
-    for n in list_tracks():
-        t = load_track(n)
-        print(f"  {n:<16} {t.title}  [{', '.join(t.types)}]")
-    return 0
-
-
-def _cmd_sweep(args) -> int:
-    from ._validate import default_frequency
-    from .speedsweep import sweep
-
-    speeds = parse_speeds(args.speeds)
-    f = default_frequency(args.fmax, args.df)
-    locations = None
-    if args.locations:
-        locations = []
-        for item in args.locations.split(","):
-            item = item.strip()
-            try:
-                locations.append(float(item))
-            except ValueError:
-                locations.append(item)
-    progress = callback("sweeping", "speeds")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # reported in the table instead
-        ds = sweep(
-            args.vehicle,
-            args.track,
-            speed_kmh=speeds,
-            frequency=f,
-            locations=locations,
-            progress=progress,
-        )
-    ds.attrs["command"] = "rideq " + " ".join(getattr(args, "argv", sys.argv[1:]))
-    if args.out:
-        atomic_write(args.out, lambda tmp: ds.to_netcdf(tmp, format="NETCDF4"))
-    if args.report:
-        from .report.command import write_sweep_report
-
-        with task("report", "figures"):
-            write_sweep_report(ds, None, args.report)  # the stored definitions
-    commit_outputs()  # every output succeeded: rename them all, then print
-    _print_sweep_table(ds)
-    from .report.stability import stability_note
-    from .vehicles import load_vehicle
-
-    for line in stability_note(load_vehicle(args.vehicle)):  # a reading that changes stability
-        print(line)
-    for path in (args.out, args.report):
-        if path:
-            print(f"wrote {path}")
-    return 0
-
-
-def _print_sweep_table(ds) -> None:
-    """The sweep table on stdout, each flag on stderr and as a footnote under the table."""
-    from ._stored import stored_vehicle
-    from .report.stability import flag_lines
-
-    try:
-        vehicle = stored_vehicle(ds.attrs)
-    except Exception:  # noqa: BLE001  (the flags are shown even if the description is not)
-        vehicle = None
-    lines = flag_lines(ds, vehicle)
-    flags = [fl for fl, _ in lines]
-    for _, text in lines:
-        sys.stderr.write(f"rideq: warning: {text}\n")
-    from .report.console import n_mv_label, sweep_table_text
-
-    comfort = "wz" in ds and "n_mv" in ds
-    print(
-        f"{ds.attrs['vehicle']} on {ds.attrs['track']}, "
-        f"{float(ds.frequency[0]):g}-{float(ds.frequency[-1]):g} Hz: r.m.s. acceleration [m/s2]"
-        + (f", Sperling Wz and {n_mv_label(ds, standard=True)} (P95 basis)" if comfort else "")
-    )
-    print(sweep_table_text(ds, flags=flags))
-    for fl, text in lines:
-        print(f"  {fl.mark}: {text}")
-
-
-def _parse_band(text: str) -> tuple[float, float]:
-    try:
-        a, b = (float(x) for x in text.split(":"))
-    except ValueError:
-        raise UsageError(f"--band {text!r}: expected f_lo:f_hi in Hz, e.g. 0.5:20") from None
-    if not (0 < a < b):
-        raise UsageError(f"--band {text!r}: need 0 < f_lo < f_hi")
-    return a, b
-
-
-def _cmd_calibrate(args) -> int:
-    import json
-
-    from .measure.calibrate import VERDICTS, calibrate
-    from .measure.measurement import load_measurement
-    from .track import load_track
-    from .vehicles import load_vehicle
-
-    if args.meta and len(args.measurements) > 1:
-        raise UsageError("--meta applies to a single measurement; give each CSV its own sidecar")
-    band = _parse_band(args.band)
-    trans = bool(args.input)
-    meas = [
-        load_measurement(p, args.meta, segment_s=args.segment, require_model=not trans)
-        for p in args.measurements
-    ]
-    if args.fleet:
-        return _calibrate_fleet(args, meas, band)
-    vehicles = {m.meta.vehicle for m in meas}
-    if len(vehicles) > 1:
-        raise UsageError(
-            f"measurements name different vehicles {sorted(vehicles)}: calibrate one "
-            "vehicle at a time"
-        )
-    # transmissibility mode: seat over floor does not depend on the vehicle carrying
-    # the floor point, so a vehicle-less sidecar uses a shipped one as the carrier
-    veh = load_vehicle(meas[0].meta.vehicle or "shinkansen100")
-    trk = load_track(meas[0].meta.track) if meas[0].meta.track or not trans else None
-    base_psd = None
-    if trans:
-        from .measure.residual import floor_density
-
-        floor = load_measurement(args.input, segment_s=args.segment, require_model=False)
-        base_psd = floor_density(floor.spectrum.estimate)
-
-    effects = [e.strip() for e in args.effects.split(",")] if args.effects else None
-    with task("calibrating", "hypotheses"):
-        res = calibrate(
-            [s for m in meas for s in m.spectra],
-            veh,
-            trk,
-            band=band,
-            effects=effects,
-            base_psd=base_psd,
-        )
-    d = res.as_dict()
-    if args.json:
-        text = json.dumps(d, indent=2, default=_json_default)
-        write_text_atomic(args.json, text)
-    if args.report:
-        from .report.calibration import calibration_report
-
-        calibration_report(res, args.report)
-    commit_outputs()
-    b, a = d["error_before"], d["error_after"]
-    used = res.bands[0]
-    print(
-        f"{', '.join(res.measurements)}: {veh.name} at {res.speeds_kmh} km/h, band "
-        f"{used[0]:g}-{used[1]:g} Hz"
-    )
-    if res.band_reason:
-        print(f"  band narrowed: {res.band_reason}")
-    print(
-        f"  error before: log-spectral {b['log_spectral_db']:.2f} dB, weighted r.m.s. "
-        f"{100 * b['weighted_rms_rel']:.1f} %"
-    )
-    print(
-        f"  error after:  log-spectral {a['log_spectral_db']:.2f} dB, weighted r.m.s. "
-        f"{100 * a['weighted_rms_rel']:.1f} %   (estimation noise {d['noise_floor_db']:.2f} dB)"
-    )
-    if d["effect"]:
-        e = d["effect"]
-        fixed = set(res.effect.fixed_keys)
-
-        def _par(k, v):
-            if not isinstance(v, float):
-                return f"{k} = {v}"
-            if k in fixed:
-                return f"{k} = {v:.4g} (fixed)"
-            u = e["uncertainty"].get(k)
-            return f"{k} = {v:.4g}" + (f" ± {u:.2g}" if u is not None and np.isfinite(u) else "")
-
-        pars = ", ".join(_par(k, v) for k, v in e["parameters"].items())
-        print(f"  identified: {e['name']} ({pars})")
-        for alt in e["indistinguishable"]:  # only what differs from the reported variant
-            alt_text = ", ".join(
-                f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
-                for k, v in alt.items()
-                if v != e["parameters"].get(k)
-            )
-            print(f"    as good (not told apart by the data): {alt_text}")
-    print(
-        f"  track shape: level x{d['track_level']:.3g}, slope "
-        f"{d['track_slope_db_per_octave']:+.2f} dB/octave"
-    )
-    print(f"  verdict: {d['verdict']} - {VERDICTS[d['verdict']]}")
-    for ft in d["remaining_features"]:
-        sc = {None: "", True: ", scales with speed", False: ", fixed in frequency"}
-        print(
-            f"    remaining: {ft['frequency_hz']:.2f} Hz {ft['height_db']:+.1f} dB"
-            f"{sc[ft['scales_with_speed']]}"
-        )
-    if d["not_applicable"]:
-        print("  not applicable: " + ", ".join(x["name"] for x in d["not_applicable"]))
-    for c in d["candidates"][:4]:
-        print(f"    {c['name']:<24} dBIC {c['delta_ic']:9.1f}   LSD {c['log_spectral_db']:.2f} dB")
-    for path in (args.json, args.report):
-        if path:
-            print(f"wrote {path}")
-    return 0
-
-
-def _calibrate_fleet(args, meas, band) -> int:
-    """``calibrate --fleet``: every record fitted on its own (on Dask with --scheduler)."""
-    import json
-
-    from .measure.calibrate import calibrate_fleet
-    from .track import load_track
-    from .vehicles import load_vehicle
-
-    if args.input:
-        raise UsageError("--fleet fits records against their own declared model, not --input")
-    effects = [e.strip() for e in args.effects.split(",")] if args.effects else None
-    jobs = [
-        dict(
-            spectra=m.spectra,
-            vehicle=load_vehicle(m.meta.vehicle),
-            track=load_track(m.meta.track),
-            band=band,
-            effects=effects,
-        )
-        for m in meas
-    ]
-    client = None
-    if args.scheduler:
-        from dask.distributed import Client
-
-        client = Client(args.scheduler)
-    try:
-        results = calibrate_fleet(jobs, client)
-    finally:
-        if client is not None:
-            client.close()
-    docs = [r.as_dict() for r in results]
-    if args.json:
-        write_text_atomic(args.json, json.dumps(docs, indent=2, default=_json_default))
-    for d in docs:
-        eff = d["effect"]["name"] if d["effect"] else "no effect"
-        b, a = d["error_before"]["log_spectral_db"], d["error_after"]["log_spectral_db"]
-        print(
-            f"{d['measurement']}: {d['verdict']}, {eff}; log-spectral {b:.2f} -> {a:.2f} dB "
-            f"(floor {d['noise_floor_db']:.2f} dB)"
-        )
-    if args.json:
-        print(f"wrote {args.json}")
-    return 0
-
-
-def _json_default(o):
-    if isinstance(o, np.floating | np.integer):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)
 
 
 def _version() -> str:
@@ -344,59 +54,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     sub.required = True
     p.add_argument("--version", action="version", version=f"rideq {_version()}")
-    sl = sub.add_parser("list", help="list shipped vehicles and track spectra")
-    sl.set_defaults(func=_cmd_list)
-    ss = sub.add_parser("sweep", help="carbody acceleration PSDs over a range of speeds")
-    ss.add_argument("--vehicle", default="shinkansen100", help="vehicle name or TOML path")
-    ss.add_argument("--track", default="german-low", help="track spectrum name or path")
-    ss.add_argument("--speeds", default="100:300:10", help="km/h: start:stop:step or a,b,c")
-    ss.add_argument("--fmax", type=float, default=80.0, help="highest frequency [Hz]")
-    ss.add_argument("--df", type=float, default=0.05, help="frequency step [Hz]")
-    ss.add_argument("--locations", default=None, help="comma list of names or positions x [m]")
-    ss.add_argument(
-        "--out",
-        default=None,
-        help="netCDF output file (default sweep.nc, or sweep-N.nc if that exists; '' for none)",
-    )
-    ss.add_argument("--report", default=None, metavar="HTML", help="also write the HTML report")
-    ss.set_defaults(func=_cmd_sweep)
-    from .commands import critical_speeds as critical_command
-
-    critical_command.add_parser(sub)
-    from .report import command as report_command
-
-    report_command.add_parser(sub)
-    sc = sub.add_parser("calibrate", help="explain a measurement: residual, effect, before/after")
-    sc.add_argument(
-        "measurements",
-        nargs="+",
-        metavar="MEAS.csv",
-        help="measurement CSV(s) (time series, PSD or one-third-octave) with sidecars",
-    )
-    sc.add_argument("--meta", default=None, help="sidecar TOML (default: same stem as the CSV)")
-    sc.add_argument(
-        "--input",
-        default=None,
-        metavar="FLOOR.csv",
-        help="measured floor record: transmissibility mode (seat vs floor)",
-    )
-    sc.add_argument("--json", default=None, help="write the result as JSON (docs/design.md §5)")
-    sc.add_argument("--report", default=None, help="write an HTML report")
-    sc.add_argument("--band", default="0.5:20", help="analysis band f_lo:f_hi [Hz]")
-    sc.add_argument("--effects", default=None, help="comma list of candidate effects (default all)")
-    sc.add_argument("--segment", type=float, default=8.0, help="Welch segment length [s]")
-    sc.add_argument(
-        "--fleet",
-        action="store_true",
-        help="fit every record on its own (default: all records jointly, one vehicle)",
-    )
-    sc.add_argument(
-        "--scheduler",
-        default=None,
-        metavar="ADDRESS",
-        help="with --fleet: dask.distributed scheduler to fit the records on in parallel",
-    )
-    sc.set_defaults(func=_cmd_calibrate)
+    for command in COMMANDS:  # one module per command, in rideq/commands/
+        command.add_parser(sub)
     try:
         from .measure import comfort_command
     except ImportError:  # comfort CLI not available

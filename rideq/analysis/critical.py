@@ -52,7 +52,7 @@ import pandas as pd
 
 from .._fileio import write_text_atomic
 from ..errors import InputError
-from .eigen import CriticalSpeed, critical_speed, modal_analysis, undamped_modes
+from .eigen import CriticalSpeed, modal_analysis, undamped_modes
 
 if TYPE_CHECKING:
     from ..vehicles import Vehicle
@@ -301,19 +301,12 @@ def carbody_modes(
     mdiag = np.diag(lin.M)
     dq = damped.vectors
     dnorm = np.real(np.einsum("im,i,im->m", dq.conj(), mdiag, dq))
-    half = 0.5 * float(veh.params.get("L", 2 * (veh.params["lb"] + veh.params["lw"])))
+    geo = veh.geometry()
+    half = 0.5 * geo.length
     xs = np.linspace(-half, half, 201)
-    lb = float(veh.params["lb"])
     h = veh.floor_height()
-    px, py, pz = body.position
-    rows = {
-        d: np.array([body.displacement_coefficients((x - px, -py, h - pz), d) for x in xs])
-        for d in veh.directions
-    }
-    pivots = {
-        d: np.array([body.displacement_coefficients((x - px, -py, h - pz), d) for x in (lb, -lb)])
-        for d in veh.directions
-    }
+    rows = _floor_coefficients(body, xs, h, veh.directions)
+    pivots = _floor_coefficients(body, (geo.pivots[0], geo.pivots[-1]), h, veh.directions)
     out: list[CarbodyMode] = []
     for i in range(len(und)):
         f = float(und.frequency[i])
@@ -350,6 +343,16 @@ def carbody_modes(
             )
         )
     return out
+
+
+def _floor_coefficients(body, xs, h: float, directions) -> dict[str, np.ndarray]:
+    """Direction → (len(xs), n_dof) rows giving the floor displacement at x ∈ ``xs``
+    [m], height ``h`` above the c.g. [m], from the body's DOFs."""
+    px, py, pz = body.position
+    return {
+        d: np.array([body.displacement_coefficients((x - px, -py, h - pz), d) for x in xs])
+        for d in directions
+    }
 
 
 def _given_mode(item, k: int) -> CarbodyMode:
@@ -426,85 +429,21 @@ def critical_velocity_table(
             f"speed_range_kmh must be (low, high) with 0 <= low < high, got {speed_range_kmh!r}"
         )
     _orders(orders)
-    p = 2.0 * float(veh.params["lb"])
-    w = 2.0 * float(veh.params["lw"])
+    geo = veh.geometry()
+    p, w = geo.bogie_distance, geo.wheelbase
     found = (
         list(carbody_modes(veh, min_share=min_share, fmax=fmax)) if modes is None else list(modes)
     )
     found += [_given_mode(m, k) for k, m in enumerate(extra_modes or (), start=1)]
-    rows = []
-    for mode in found:
-        base = {
-            "vehicle": veh.name,
-            "mode": mode.name,
-            "label": mode.label,
-            "origin": mode.origin,
-            "direction": mode.direction,
-            "symmetry": mode.symmetry,
-            "symmetric_share": mode.symmetric_share,
-            "pivot_ratio": mode.pivot_ratio,
-            "frequency_hz": mode.frequency,
-            "damping_ratio": mode.damping_ratio,
-        }
-        bb = bogie_base_speeds(mode.frequency, p, mode.symmetry, orders)
-        families = (
-            ("bogie_base_maximum", bb["maximum"]),
-            ("bogie_base_zero", bb["zero"]),
-            ("wheelbase_zero", wheelbase_zero_speeds(mode.frequency, w, orders)),
-        )
-        for cond, speeds in families:
-            for m, v in enumerate(speeds, start=1):
-                if not lo <= v * 3.6 <= hi:
-                    continue
-                g_b, g_w = _gains(mode.frequency, float(v), p, w, mode.symmetry)
-                rows.append(
-                    base
-                    | {
-                        "condition": cond,
-                        "order": m,
-                        "wavelength_m": float(v) / mode.frequency,
-                        "speed_m_s": float(v),
-                        "speed_kmh": float(v) * 3.6,
-                        "bogie_base_gain": g_b,
-                        "wheelbase_gain": g_w,
-                    }
-                )
+    rows = [r for mode in found for r in _mode_rows(veh.name, mode, p, w, orders, lo, hi)]
     if hunting is None:
         hunting = "y" in veh.directions
     hunting_note = "not evaluated (the model has no lateral dynamics)"
     if hunting is not False:
-        cs = hunting if isinstance(hunting, CriticalSpeed) else critical_speed(veh, hunting_speeds)
-        scan = f"{cs.scan_speeds[0] * 3.6:.0f}–{cs.scan_speeds[-1] * 3.6:.0f} km/h"
-        row = dict.fromkeys(TABLE_COLUMNS, float("nan"))
-        row.update(
-            {
-                "vehicle": veh.name,
-                "mode": "hunting",
-                "origin": "eigen-analysis",
-                "direction": "y",
-                "symmetry": "",
-                "condition": "hunting",
-                "order": pd.NA,
-            }
-        )
-        if cs.found:
-            row.update(
-                {
-                    "label": cs.label,
-                    "frequency_hz": cs.frequency,
-                    "damping_ratio": 0.0,
-                    "speed_m_s": cs.speed,
-                    "speed_kmh": cs.speed_kmh,
-                    "wavelength_m": cs.speed / cs.frequency if cs.frequency > 0 else np.nan,
-                }
-            )
-            hunting_note = f"{cs.speed_kmh:.1f} km/h ({cs.label}, {cs.frequency:.3f} Hz)"
-        else:
-            row["label"] = (
-                f"no linear instability in {scan} "
-                f"(least damping ratio {float(np.min(cs.scan_damping)):.4f})"
-            )
-            hunting_note = row["label"]
+        from .stability import hunting_speed  # memoised: shared with the CLI and the report
+
+        cs = hunting if isinstance(hunting, CriticalSpeed) else hunting_speed(veh, hunting_speeds)
+        row, hunting_note = _hunting_row(veh.name, cs)
         rows.append(row)
     df = pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
     df["order"] = df["order"].astype("Int64")
@@ -524,6 +463,82 @@ def critical_velocity_table(
         }
     )
     return df
+
+
+def _mode_rows(vehicle: str, mode, p: float, w: float, orders: int, lo: float, hi: float):
+    """Table rows of one carbody mode: every bogie-base maximum / zero and wheelbase zero
+    of order ≤ ``orders`` with a speed in [lo, hi] km/h (p, w [m])."""
+    base = {
+        "vehicle": vehicle,
+        "mode": mode.name,
+        "label": mode.label,
+        "origin": mode.origin,
+        "direction": mode.direction,
+        "symmetry": mode.symmetry,
+        "symmetric_share": mode.symmetric_share,
+        "pivot_ratio": mode.pivot_ratio,
+        "frequency_hz": mode.frequency,
+        "damping_ratio": mode.damping_ratio,
+    }
+    bb = bogie_base_speeds(mode.frequency, p, mode.symmetry, orders)
+    families = (
+        ("bogie_base_maximum", bb["maximum"]),
+        ("bogie_base_zero", bb["zero"]),
+        ("wheelbase_zero", wheelbase_zero_speeds(mode.frequency, w, orders)),
+    )
+    rows = []
+    for cond, speeds in families:
+        for m, v in enumerate(speeds, start=1):
+            if not lo <= v * 3.6 <= hi:
+                continue
+            g_b, g_w = _gains(mode.frequency, float(v), p, w, mode.symmetry)
+            rows.append(
+                base
+                | {
+                    "condition": cond,
+                    "order": m,
+                    "wavelength_m": float(v) / mode.frequency,
+                    "speed_m_s": float(v),
+                    "speed_kmh": float(v) * 3.6,
+                    "bogie_base_gain": g_b,
+                    "wheelbase_gain": g_w,
+                }
+            )
+    return rows
+
+
+def _hunting_row(vehicle: str, cs: CriticalSpeed) -> tuple[dict, str]:
+    """The hunting row of the table and its note for the attrs."""
+    scan = f"{cs.scan_speeds[0] * 3.6:.0f}–{cs.scan_speeds[-1] * 3.6:.0f} km/h"
+    row = dict.fromkeys(TABLE_COLUMNS, float("nan"))
+    row.update(
+        {
+            "vehicle": vehicle,
+            "mode": "hunting",
+            "origin": "eigen-analysis",
+            "direction": "y",
+            "symmetry": "",
+            "condition": "hunting",
+            "order": pd.NA,
+        }
+    )
+    if cs.found:
+        row.update(
+            {
+                "label": cs.label,
+                "frequency_hz": cs.frequency,
+                "damping_ratio": 0.0,
+                "speed_m_s": cs.speed,
+                "speed_kmh": cs.speed_kmh,
+                "wavelength_m": cs.speed / cs.frequency if cs.frequency > 0 else np.nan,
+            }
+        )
+        return row, f"{cs.speed_kmh:.1f} km/h ({cs.label}, {cs.frequency:.3f} Hz)"
+    row["label"] = (
+        f"no linear instability in {scan} "
+        f"(least damping ratio {float(np.min(cs.scan_damping)):.4f})"
+    )
+    return row, row["label"]
 
 
 # --------------------------------------------------------------------------- output

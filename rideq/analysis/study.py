@@ -48,7 +48,8 @@ from .. import __version__
 from .._progress import report
 from .._validate import default_speeds_kmh, speeds
 from ..errors import InputError
-from ..schema import STUDY, attrs, index_speed_kmh
+from ..schema import STUDY, index_speed_kmh
+from ..schema import attrs as schema_attrs
 from ..speedsweep import sweep
 from ..track import TrackSpectrum, load_track
 from ..vehicles import Vehicle, load_vehicle
@@ -304,7 +305,7 @@ def _run_chunk(plan: _Plan, start: int, rows: list[dict]) -> xr.Dataset:
     coords[VARIANT_DIM] = (
         VARIANT_DIM,
         np.arange(start, start + n, dtype=np.int64),
-        attrs(VARIANT_DIM, STUDY),
+        schema_attrs(VARIANT_DIM, STUDY),
     )
     spec = plan.vehicle.family.params
     for k in plan.parameters:
@@ -691,6 +692,52 @@ def _auto_chunk(n: int, client: Any) -> int:
 # ---------------------------------------------------------------------------------------------
 # public entry point
 # ---------------------------------------------------------------------------------------------
+def _probe(veh, trk, design, kmh, frequency, locations, variables, keep_psd):
+    """One sweep of the first variant at the first speed: it checks track, frequency grid
+    and locations, and tells which variables the sweep has.  Returns (probe, names kept)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", _UNSTABLE_WARNING, RuntimeWarning)
+        probe = sweep(
+            veh.with_changes(**design.rows[0]), trk, kmh[:1], frequency, locations=locations
+        )
+    available = list(probe.data_vars)
+    spectra = [k for k in available if _FREQUENCY_DIM in probe[k].dims]
+    if variables is None:
+        names = [k for k in available if k not in spectra]
+    else:
+        names = [str(v) for v in ([variables] if isinstance(variables, str) else variables)]
+        unknown = [k for k in names if k not in available]
+        if unknown or not names:
+            raise InputError(
+                f"unknown sweep variable(s) {unknown}; the sweep has {available}"
+                if unknown
+                else "variables is empty (give at least one sweep variable)"
+            )
+    if keep_psd:
+        names += [k for k in spectra if k not in names]
+    clash = set(design.names) & set(probe.variables)
+    if clash:
+        raise InputError(f"parameter names {sorted(clash)} clash with sweep variables")
+    return probe, names
+
+
+def _study_attrs(probe, veh, trk, design, t0: str) -> dict:
+    """The study's attributes: the probe sweep's, less its history, plus the design
+    (``t0`` the start time for the history)."""
+    attrs = {k: v for k, v in probe.attrs.items() if k not in ("history", "vehicle_changes")}
+    attrs.update(
+        title=f"rideq parameter study: {veh.name} on {trk.name}",
+        vehicle_base_changes=repr(veh.changes) if veh.changes else "",
+        study_layout="grid" if design.levels else "variants",
+        study_parameters=" ".join(design.names),
+        study_variants=np.int64(design.size),
+        history=f"rideq {__version__} parameter_study, {t0}",
+    )
+    if design.levels:
+        attrs["study_grid_shape"] = np.array(design.shape, dtype=np.int64)
+    return attrs
+
+
 def parameter_study(
     vehicle: Vehicle | str | os.PathLike[str],
     track: TrackSpectrum | str | os.PathLike[str],
@@ -822,43 +869,8 @@ def parameter_study(
     if clash:
         raise InputError(f"parameter names {sorted(clash)} clash with the sweep's dimensions")
 
-    # one sweep at the first speed checks track, frequency grid and locations and tells
-    # which variables the sweep has
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", _UNSTABLE_WARNING, RuntimeWarning)
-        probe = sweep(
-            veh.with_changes(**design.rows[0]), trk, kmh[:1], frequency, locations=locations
-        )
-    available = list(probe.data_vars)
-    spectra = [k for k in available if _FREQUENCY_DIM in probe[k].dims]
-    if variables is None:
-        names = [k for k in available if k not in spectra]
-    else:
-        names = [str(v) for v in ([variables] if isinstance(variables, str) else variables)]
-        unknown = [k for k in names if k not in available]
-        if unknown or not names:
-            raise InputError(
-                f"unknown sweep variable(s) {unknown}; the sweep has {available}"
-                if unknown
-                else "variables is empty (give at least one sweep variable)"
-            )
-    if keep_psd:
-        names += [k for k in spectra if k not in names]
-    clash = set(design.names) & set(probe.variables)
-    if clash:
-        raise InputError(f"parameter names {sorted(clash)} clash with sweep variables")
-
-    attrs = {k: v for k, v in probe.attrs.items() if k not in ("history", "vehicle_changes")}
-    attrs.update(
-        title=f"rideq parameter study: {veh.name} on {trk.name}",
-        vehicle_base_changes=repr(veh.changes) if veh.changes else "",
-        study_layout="grid" if design.levels else "variants",
-        study_parameters=" ".join(design.names),
-        study_variants=np.int64(design.size),
-        history=f"rideq {__version__} parameter_study, {t0}",
-    )
-    if design.levels:
-        attrs["study_grid_shape"] = np.array(design.shape, dtype=np.int64)
+    probe, names = _probe(veh, trk, design, kmh, frequency, locations, variables, keep_psd)
+    attrs = _study_attrs(probe, veh, trk, design, t0)
     plan = _Plan(
         vehicle=veh,
         track=trk,

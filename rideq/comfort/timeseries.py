@@ -344,8 +344,11 @@ class SeriesComfort:
         return lines
 
     def to_dataset(self):
-        """The results as an :class:`xarray.Dataset` (units and provenance in attrs)."""
+        """The results as an :class:`xarray.Dataset` (units and provenance in attrs;
+        variables as in :data:`rideq.schema.SERIES`)."""
         import xarray as xr
+
+        from rideq.schema import SERIES, attrs
 
         dirs = list(self.directions)
         nblk = min(v.size for v in self.block_rms.values())
@@ -355,18 +358,14 @@ class SeriesComfort:
             coords={
                 "direction": dirs,
                 "block": np.arange(nblk),
-                "block_start_s": ("block", np.arange(nblk) * block_s, {"units": "s"}),
-                "time_cc": (
-                    "time_cc",
-                    self.cc_time,
-                    {"units": "s", "long_name": "end of the running r.m.s. window"},
+                "block_start_s": (
+                    "block",
+                    np.arange(nblk) * block_s,
+                    attrs("block_start_s", SERIES),
                 ),
-                "band": (
-                    "band",
-                    bands.nominal,
-                    {"units": "Hz", "long_name": "one-third-octave nominal centre"},
-                ),
-                "band_exact_hz": ("band", bands.exact, {"units": "Hz"}),
+                "time_cc": ("time_cc", self.cc_time, attrs("time_cc", SERIES)),
+                "band": ("band", bands.nominal, attrs("band", SERIES)),
+                "band_exact_hz": ("band", bands.exact, attrs("band_exact_hz", SERIES)),
             }
         )
 
@@ -377,92 +376,39 @@ class SeriesComfort:
             "weighting": ",".join(f"{d}:{self.weighting[d]}" for d in dirs),
             "standard": self.edition,
         }
-        ds["rms"] = (
-            "direction",
-            per_dir(self.rms),
-            {"units": "m s-2", "long_name": "r.m.s. acceleration (mean removed)"},
-        )
-        ds["weighted_rms"] = (
-            "direction",
-            per_dir(self.weighted_rms),
-            {"units": "m s-2", "long_name": "frequency-weighted r.m.s.", **wattrs},
-        )
-        ds["p50"] = (
-            "direction",
-            per_dir(self.p50),
-            {"units": "m s-2", "long_name": "P50 of 5-s weighted r.m.s.", **wattrs},
-        )
-        ds["p95"] = (
-            "direction",
-            per_dir(self.p95),
-            {"units": "m s-2", "long_name": "P95 of 5-s weighted r.m.s.", **wattrs},
-        )
-        ds["block_rms"] = (
-            ("direction", "block"),
-            np.array([self.block_rms[d][:nblk] for d in dirs]),
-            {"units": "m s-2", "long_name": "5-s weighted r.m.s.", **wattrs},
-        )
-        ds["cc"] = (
-            ("direction", "time_cc"),
-            np.array([self.cc[d] for d in dirs]),
-            {
-                "units": "m s-2",
-                "long_name": "continuous comfort Cc(t), 5-s running weighted r.m.s.",
-                **wattrs,
-            },
-        )
         wz = {"z": self.wz.get("vertical", np.nan), "y": self.wz.get("lateral", np.nan)}
-        ds["wz"] = (
-            "direction",
-            per_dir(wz),
-            {
-                "units": "1",
-                "long_name": "Sperling ride index Wz",
-                "method": "spectral from the record periodogram",
-            },
-        )
-        ds["third_octave_rms"] = (
-            ("direction", "band"),
-            np.array([self.bands[d].values for d in dirs]),
-            {
-                "units": "m s-2",
-                "long_name": "one-third-octave band r.m.s. (unweighted)",
-                "bands": bands.attrs["bands"],
-            },
-        )
-        ds["band_coverage"] = (
-            "band",
-            bands.coverage,
-            {"units": "1", "long_name": "fraction of band inside the record's frequency range"},
-        )
-        ds["vibration_total_value"] = (
-            (),
-            self.vibration_total,
-            {"units": "m s-2", "long_name": "ISO 2631-1 vibration total value, k = 1"},
-        )
+        for name, dims, data, extra in (
+            ("rms", "direction", per_dir(self.rms), {}),
+            ("weighted_rms", "direction", per_dir(self.weighted_rms), wattrs),
+            ("p50", "direction", per_dir(self.p50), wattrs),
+            ("p95", "direction", per_dir(self.p95), wattrs),
+            ("block_rms", ("direction", "block"),
+             np.array([self.block_rms[d][:nblk] for d in dirs]), wattrs),
+            ("cc", ("direction", "time_cc"), np.array([self.cc[d] for d in dirs]), wattrs),
+            ("wz", "direction", per_dir(wz), {}),
+            ("third_octave_rms", ("direction", "band"),
+             np.array([self.bands[d].values for d in dirs]), {"bands": bands.attrs["bands"]}),
+            ("band_coverage", "band", bands.coverage, {}),
+            ("vibration_total_value", (), self.vibration_total, {}),
+        ):  # fmt: skip
+            ds[name] = (dims, data, attrs(name, SERIES, **extra))
         if self.n_mv is not None:
-            ds = ds.assign_coords(
-                zone_start_s=("zone", [b0 * block_s for b0, _ in self.zone_blocks], {"units": "s"})
-            )
+            zone_start = [b0 * block_s for b0, _ in self.zone_blocks]
+            ds = ds.assign_coords(zone_start_s=("zone", zone_start, attrs("zone_start_s", SERIES)))
             ds["n_mv"] = (
                 "zone",
                 np.asarray(self.n_mv),
-                {
-                    "units": "1",
-                    "long_name": "EN 12299 mean comfort N_MV (floor)",
-                    "n_mv_basis": "P95 of measured 5-s r.m.s. per 5-min zone",
-                    "missing_directions": ",".join(self.missing),
-                    "zones_complete": int(self.attrs["zones_complete"]),
-                },
+                attrs(
+                    "n_mv",
+                    SERIES,
+                    missing_directions=",".join(self.missing),
+                    zones_complete=int(self.attrs["zones_complete"]),
+                ),
             )
             ds["n_mv_stationary"] = (
                 (),
                 float(self.n_mv_stationary),
-                {
-                    "units": "1",
-                    "long_name": "N_MV from whole-record weighted r.m.s.",
-                    "n_mv_basis": "stationary r.m.s.",
-                },
+                attrs("n_mv_stationary", SERIES),
             )
         ds.attrs.update(
             {
@@ -473,6 +419,58 @@ class SeriesComfort:
         )
         ds.attrs["psd_convention"] = "one-sided"
         return ds
+
+
+def _channels(acc) -> dict[str, NDArray[np.float64]]:
+    """The given directions' series (z required; 1-D, equal lengths)."""
+    given = {d: acc[d] for d in ("z", "y", "x") if acc.get(d) is not None}
+    unknown = set(acc) - {"x", "y", "z"}
+    if unknown:
+        raise InputError(f"acc: unknown direction(s) {sorted(unknown)} (expected x, y, z)")
+    if "z" not in given:
+        raise InputError("acc: the vertical (z) acceleration is required")
+    series = {d: _as_series(v, f"a{d}") for d, v in given.items()}
+    lengths = {d: s.shape for d, s in series.items()}
+    if len({s for s in lengths.values()}) != 1 or any(len(s) != 1 for s in lengths.values()):
+        raise InputError(f"acc: channels must be 1-D with equal lengths (got {lengths})")
+    return series
+
+
+def _zones(nblocks: int, zone_s: float, block_s: float) -> tuple[list[tuple[int, int]], bool]:
+    """(first block, end block) of each complete evaluation zone, and whether the zones
+    are complete (else one short zone of every block)."""
+    per_zone = max(1, int(round(zone_s / block_s)))
+    if nblocks >= per_zone:
+        return [(i, i + per_zone) for i in range(0, nblocks - per_zone + 1, per_zone)], True
+    return [(0, nblocks)], False
+
+
+def _direction(d, s, fs, name, std, parameter_set, block_s, cc_step_s, fmin, fmax) -> dict:
+    """The statistics of direction ``d``'s series ``s`` [m/s²] weighted with ``name``."""
+    pset = parameter_set if name in ("Wb", "Wk") else None
+    params = weighting_parameters(name, std, pset)
+    centred = s - s.mean()
+    w = weight_series(centred, fs, name, std, parameter_set=params, remove_mean=False)
+    blocks = block_rms(w, fs, block_s)
+    cc_time, cc = running_rms(w, fs, block_s, cc_step_s)
+    f, p = periodogram(centred, fs)
+    return {
+        "params": params,
+        "rms": float(np.sqrt(np.mean(centred**2))),
+        "wrms": float(np.sqrt(np.mean(w**2))),
+        "blocks": blocks,
+        "p50": float(np.percentile(blocks, 50)),
+        "p95": float(np.percentile(blocks, 95)),
+        "cc_time": cc_time,
+        "cc": cc,
+        "bands": third_octave_rms(f, p, fmin, fmax, rule="bins"),
+        # Sperling: vertical for z, lateral for y (x has none)
+        "wz": (
+            float(sperling_wz(f, p, {"z": "vertical", "y": "lateral"}[d], rule="bins"))
+            if d in ("z", "y")
+            else float("nan")
+        ),
+    }
 
 
 def evaluate_series(
@@ -520,16 +518,7 @@ def evaluate_series(
     """
     std, _ = normalize_standard(standard)
     check_sample_rate(fs, fmax)
-    given = {d: acc[d] for d in ("z", "y", "x") if acc.get(d) is not None}
-    unknown = set(acc) - {"x", "y", "z"}
-    if unknown:
-        raise InputError(f"acc: unknown direction(s) {sorted(unknown)} (expected x, y, z)")
-    if "z" not in given:
-        raise InputError("acc: the vertical (z) acceleration is required")
-    series = {d: _as_series(v, f"a{d}") for d, v in given.items()}
-    lengths = {d: s.shape for d, s in series.items()}
-    if len({s for s in lengths.values()}) != 1 or any(len(s) != 1 for s in lengths.values()):
-        raise InputError(f"acc: channels must be 1-D with equal lengths (got {lengths})")
+    series = _channels(acc)
     n = series["z"].size
     duration = n / fs
     if duration < block_s:
@@ -547,41 +536,23 @@ def evaluate_series(
         "zero-padded (rideq.comfort.timeseries)",
         "percentile_method": "measured 5-s blocks, linear interpolation",
     }
-    rms, wrms, blocks, p50, p95, cc = {}, {}, {}, {}, {}, {}
-    bands: dict[str, ThirdOctaveResult] = {}
-    cc_time = np.zeros(0)
-    edition = ""
-    for d, s in series.items():
-        pset = parameter_set if names[d] in ("Wb", "Wk") else None
-        params = weighting_parameters(names[d], std, pset)
-        edition = edition or params.edition
-        attrs[f"parameter_set_{d}"] = f"{params.name}:{params.parameter_set}"
-        centred = s - s.mean()
-        w = weight_series(centred, fs, names[d], std, parameter_set=params, remove_mean=False)
-        rms[d] = float(np.sqrt(np.mean(centred**2)))
-        wrms[d] = float(np.sqrt(np.mean(w**2)))
-        blocks[d] = block_rms(w, fs, block_s)
-        p50[d] = float(np.percentile(blocks[d], 50))
-        p95[d] = float(np.percentile(blocks[d], 95))
-        cc_time, cc[d] = running_rms(w, fs, block_s, cc_step_s)
-        f, p = periodogram(centred, fs)
-        bands[d] = third_octave_rms(f, p, fmin, fmax, rule="bins")
-        if d == "z":
-            wz_v = float(sperling_wz(f, p, "vertical", rule="bins"))
-        if d == "y":
-            wz_y = float(sperling_wz(f, p, "lateral", rule="bins"))
-    wz = {"vertical": wz_v}
+    per = {
+        d: _direction(d, s, fs, names[d], std, parameter_set, block_s, cc_step_s, fmin, fmax)
+        for d, s in series.items()
+    }
+    edition = next(iter(per.values()))["params"].edition
+    for d, r in per.items():
+        attrs[f"parameter_set_{d}"] = f"{r['params'].name}:{r['params'].parameter_set}"
+    rms, wrms, blocks, p50, p95, cc, bands = (
+        {d: r[k] for d, r in per.items()}
+        for k in ("rms", "wrms", "blocks", "p50", "p95", "cc", "bands")
+    )
+    cc_time = per["z"]["cc_time"]
+    wz = {"vertical": per["z"]["wz"]}
     if "y" in series:
-        wz["lateral"] = wz_y
+        wz["lateral"] = per["y"]["wz"]
     missing = tuple(d for d in ("x", "y", "z") if d not in series)
-    nblocks = blocks["z"].size
-    per_zone = max(1, int(round(zone_s / block_s)))
-    if nblocks >= per_zone:
-        zones = [(i, i + per_zone) for i in range(0, nblocks - per_zone + 1, per_zone)]
-        attrs["zones_complete"] = True
-    else:
-        zones = [(0, nblocks)]
-        attrs["zones_complete"] = False
+    zones, attrs["zones_complete"] = _zones(blocks["z"].size, zone_s, block_s)
     n_mv = None
     n_mv_stat = None
     if std == "EN 12299":

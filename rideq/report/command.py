@@ -1,13 +1,9 @@
-"""``rideq report SWEEP.nc --out sweep.html``: the speed-sweep report of a saved sweep.
+"""The library behind ``rideq report`` and ``rideq sweep --report``: open a saved sweep,
+write its HTML report.
 
-The lead's :mod:`rideq.cli` registers the sub-command with::
-
-    from .report import command as report_command
-    report_command.add_parser(sub)
-
-and ``rideq sweep --report sweep.html`` calls :func:`write_sweep_report` on the
-Dataset it has just computed.  User errors raise
-:class:`rideq.errors.InputError` (one line on stderr, exit 2); the HTML is
+The command itself is :mod:`rideq.commands.report`; ``rideq sweep --report
+sweep.html`` calls :func:`write_sweep_report` on the Dataset it has just computed.
+User errors raise :class:`rideq.errors.InputError` (one line on stderr, exit 2); the HTML is
 written through the output layer (:mod:`rideq._fileio`), so a failed run leaves
 no partial file.
 
@@ -18,7 +14,6 @@ that keeps a shipped name is reported with its own parameters.
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -30,7 +25,7 @@ if TYPE_CHECKING:
 
     from ..vehicles import Vehicle
 
-__all__ = ["add_parser", "run", "write_sweep_report", "open_sweep", "parse_speed_list"]
+__all__ = ["write_sweep_report", "open_sweep", "parse_speed_list"]
 
 
 def parse_speed_list(text: str | None) -> list[float] | None:
@@ -41,9 +36,11 @@ def parse_speed_list(text: str | None) -> list[float] | None:
         vals = [float(p) for p in text.split(",") if p.strip()]
     except ValueError:
         raise InputError(f"--psd-speeds {text!r}: expected a comma list of km/h") from None
-    if not vals or any(not v > 0 for v in vals):
+    if not vals:
         raise InputError(f"--psd-speeds {text!r}: speeds must be positive km/h")
-    return vals
+    from .._validate import speeds
+
+    return speeds(vals, f"--psd-speeds {text!r}: speeds", increasing=False).tolist()
 
 
 def open_sweep(path: str | Path) -> xr.Dataset:
@@ -107,57 +104,3 @@ def write_sweep_report(
         psd_speeds_kmh=psd_speeds_kmh,
     )
     return Path(path)
-
-
-def add_parser(subparsers) -> argparse.ArgumentParser:
-    """Register ``report`` on an argparse sub-parser collection; returns the parser."""
-    p = subparsers.add_parser(
-        "report",
-        help="self-contained HTML report of a saved speed sweep",
-        description=(
-            "Write one HTML file (figures embedded, no network needed) with the vehicle and "
-            "track summary, PSD map with geometric-filter and critical-velocity lines, PSDs at "
-            "chosen speeds, comfort indices vs speed, one-third-octave bands against the ISO 2631 "
-            "boundaries, critical-velocity and eigenvalue tables, and warnings."
-        ),
-    )
-    p.add_argument("sweep", metavar="SWEEP.nc", help="netCDF file written by rideq sweep --out")
-    p.add_argument("--out", default=None, help="HTML report (default: SWEEP.html)")
-    p.add_argument(
-        "--vehicle", default=None, help="vehicle name or TOML path (default: the sweep's)"
-    )
-    p.add_argument("--figures", default=None, metavar="DIR", help="also save the figures in DIR")
-    p.add_argument(
-        "--format", default="png", choices=("png", "svg"), help="figure format for --figures"
-    )
-    p.add_argument("--psd-speeds", default=None, help="speeds of the PSD figure, comma list [km/h]")
-    p.set_defaults(func=run)
-    return p
-
-
-def run(args) -> int:
-    """Run ``report``; returns the exit code (0)."""
-    out = Path(args.out) if args.out else Path(args.sweep).with_suffix(".html")
-    if not (out.parent if str(out.parent) else Path(".")).is_dir():
-        raise InputError(f"--out {out}: output folder does not exist: {out.parent}")
-    if out.suffix.lower() not in (".html", ".htm"):
-        raise InputError(f"--out {out}: the report is HTML; use a .html file name")
-    if out.exists() and not getattr(args, "force", False):
-        raise InputError(f"{out} exists; use --force to replace it or --out to choose another name")
-    speeds = parse_speed_list(args.psd_speeds)
-    ds = open_sweep(args.sweep)
-    from .._progress import task
-
-    with task("report", "figures"):
-        write_sweep_report(
-            ds,
-            args.vehicle,
-            out,
-            figures_dir=args.figures,
-            figure_format=args.format,
-            psd_speeds_kmh=speeds,
-        )
-    print(f"wrote {out}")
-    if args.figures:
-        print(f"figures in {args.figures} ({args.format})")
-    return 0

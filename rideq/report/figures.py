@@ -392,8 +392,9 @@ def psd_map(
     ax.set_yscale("log")
     ax.set_ylim(float(f[sel][0]), float(f[sel][-1]))
     handles = []
-    if veh is not None and "lb" in veh.params and "lw" in veh.params:
-        pdist, w = 2 * float(veh.params["lb"]), 2 * float(veh.params["lw"])
+    geo = veh.geometry() if veh is not None and veh.family.geometry is not None else None
+    if geo is not None and geo.bogie_distance > 0 and geo.wheelbase > 0:
+        pdist, w = geo.bogie_distance, geo.wheelbase
         vv = np.linspace(vlo, vhi, 64) / 3.6  # f = kV is a curve on the log axis
 
         def fan(step, offset, style, label, count=None):
@@ -560,7 +561,8 @@ def psd_at_speeds(
 
         veh = load_vehicle(vehicle)
     modes = _carbody_mode_marks(veh, hi)
-    lw = float(veh.params["lw"]) if veh is not None and "lw" in veh.params else None
+    geo = veh.geometry() if veh is not None and veh.family.geometry is not None else None
+    lw = 0.5 * geo.wheelbase if geo is not None and geo.wheelbase > 0 else None
     fig, axes = _figure(
         len(dirs),
         len(locs),

@@ -18,7 +18,10 @@ __all__ = ["Param", "Geometry", "Family", "FAMILIES", "register_family", "get_fa
 
 @dataclass(frozen=True)
 class Geometry:
-    """What effects may know of a vehicle's layout, declared by every family.
+    """What consumers outside the family may know of a vehicle's layout, declared by
+    every family (:meth:`rideq.vehicles.Vehicle.geometry`): effects, critical
+    velocities, figures and the location checks read these, never the family's
+    parameter names.
 
     Attributes
     ----------
@@ -34,6 +37,26 @@ class Geometry:
     wheels: tuple[float, ...]
     floor_height: float = 0.0
     wheel_radius: float | None = None
+
+    @property
+    def bogie_distance(self) -> float:
+        """Distance p between the leading and the trailing pivot [m] (2 l_b; 0 with
+        fewer than two pivots): the bogie-base filter |cos(πfp/V)| of Diana et al.
+        (2002) eq. 13."""
+        return float(self.pivots[0] - self.pivots[-1]) if len(self.pivots) > 1 else 0.0
+
+    @property
+    def wheelbase(self) -> float:
+        """Bogie wheelbase w [m] (2 l_w): the spread of the wheelsets nearest the
+        leading pivot (0 for a single wheelset per pivot, or no pivots)."""
+        if not self.pivots or not self.wheels:
+            return 0.0
+        lead = [
+            x
+            for x in self.wheels
+            if min(range(len(self.pivots)), key=lambda i: abs(x - self.pivots[i])) == 0
+        ]
+        return float(max(lead) - min(lead)) if lead else 0.0
 
 
 @dataclass(frozen=True)

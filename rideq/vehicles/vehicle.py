@@ -211,7 +211,7 @@ class Vehicle:
         x = vals[0]
         y = vals[1] if len(vals) > 1 else 0.0
         z = vals[2] if len(vals) > 2 else self.floor_height()
-        _within_carbody(f"location {name!r}", x, y, z, self.params.get("L"))
+        _within_carbody(f"location {name!r}", x, y, z, _length(self.family, self.params))
         return (x, y, z)
 
     def resolve_locations(
@@ -495,6 +495,11 @@ MAX_HALF_WIDTH = 2.0
 MAX_HEIGHT = 5.0
 
 
+def _length(family, params) -> float | None:
+    """Carbody length [m] from the family's declared geometry (None if it declares none)."""
+    return float(family.geometry(params).length) if family.geometry is not None else None
+
+
 def _within_carbody(what: str, x: float, y: float, z: float, length: float | None) -> None:
     """Refuse a point outside the carbody: |x| <= L/2, |y| <= MAX_HALF_WIDTH, |z| <= MAX_HEIGHT."""
     half = 0.5 * float(length) if length is not None else math.inf
@@ -609,7 +614,7 @@ def vehicle_from_dict(doc: dict, path: Path | None = None, name: str | None = No
         locations=locs,
         path=path,
         seating=_seating(doc.get("seating"), path, where),
-        attachments=_equipment(doc.get("equipment"), path, where, params.get("L")),
+        attachments=_equipment(doc.get("equipment"), path, where, _length(family, params)),
     )
 
 

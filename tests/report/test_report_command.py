@@ -5,7 +5,8 @@ import argparse
 import pytest
 
 from rideq.errors import InputError
-from rideq.report import command
+from rideq.commands import report as command
+from rideq.report.command import write_sweep_report
 from rideq.report.sweep import SECTIONS
 
 
@@ -55,7 +56,7 @@ def test_default_output_name(saved, tmp_path, monkeypatch):
 
 
 def test_write_sweep_report_for_rideq_sweep(default_sweep, tmp_path):
-    p = command.write_sweep_report(default_sweep, "shinkansen100", tmp_path / "s.html")
+    p = write_sweep_report(default_sweep, "shinkansen100", tmp_path / "s.html")
     assert p.is_file() and "Critical velocities" in p.read_text(encoding="utf-8")
 
 

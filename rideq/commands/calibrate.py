@@ -1,0 +1,236 @@
+"""``rideq calibrate``: explain a measurement — residual, effect, before/after.
+
+Thin: loads the measurements (:mod:`rideq.measure.measurement`), calls
+:func:`rideq.measure.calibrate.calibrate` (or ``calibrate_fleet``) and prints
+the result; ``--json`` is the format of docs/design.md §5.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._fileio import commit_outputs, write_text_atomic
+from .._progress import task
+from . import UsageError
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers):
+    """Register ``calibrate``; returns the parser."""
+    sc = subparsers.add_parser(
+        "calibrate", help="explain a measurement: residual, effect, before/after"
+    )
+    sc.add_argument(
+        "measurements",
+        nargs="+",
+        metavar="MEAS.csv",
+        help="measurement CSV(s) (time series, PSD or one-third-octave) with sidecars",
+    )
+    sc.add_argument("--meta", default=None, help="sidecar TOML (default: same stem as the CSV)")
+    sc.add_argument(
+        "--input",
+        default=None,
+        metavar="FLOOR.csv",
+        help="measured floor record: transmissibility mode (seat vs floor)",
+    )
+    sc.add_argument("--json", default=None, help="write the result as JSON (docs/design.md §5)")
+    sc.add_argument("--report", default=None, help="write an HTML report")
+    sc.add_argument("--band", default="0.5:20", help="analysis band f_lo:f_hi [Hz]")
+    sc.add_argument("--effects", default=None, help="comma list of candidate effects (default all)")
+    sc.add_argument("--segment", type=float, default=8.0, help="Welch segment length [s]")
+    sc.add_argument(
+        "--fleet",
+        action="store_true",
+        help="fit every record on its own (default: all records jointly, one vehicle)",
+    )
+    sc.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="with --fleet: dask.distributed scheduler to fit the records on in parallel",
+    )
+    sc.set_defaults(func=run)
+    return sc
+
+
+def _parse_band(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise UsageError(f"--band {text!r}: expected f_lo:f_hi in Hz, e.g. 0.5:20") from None
+    if not (0 < a < b):
+        raise UsageError(f"--band {text!r}: need 0 < f_lo < f_hi")
+    return a, b
+
+
+def run(args) -> int:
+    """Run ``calibrate``; returns the exit code (0)."""
+    import json
+
+    from ..measure.calibrate import VERDICTS, calibrate
+    from ..measure.measurement import load_measurement
+    from ..track import load_track
+    from ..vehicles import load_vehicle
+
+    if args.meta and len(args.measurements) > 1:
+        raise UsageError("--meta applies to a single measurement; give each CSV its own sidecar")
+    band = _parse_band(args.band)
+    trans = bool(args.input)
+    meas = [
+        load_measurement(p, args.meta, segment_s=args.segment, require_model=not trans)
+        for p in args.measurements
+    ]
+    if args.fleet:
+        return _calibrate_fleet(args, meas, band)
+    vehicles = {m.meta.vehicle for m in meas}
+    if len(vehicles) > 1:
+        raise UsageError(
+            f"measurements name different vehicles {sorted(vehicles)}: calibrate one "
+            "vehicle at a time"
+        )
+    # transmissibility mode: seat over floor does not depend on the vehicle carrying
+    # the floor point, so a vehicle-less sidecar uses a shipped one as the carrier
+    veh = load_vehicle(meas[0].meta.vehicle or "shinkansen100")
+    trk = load_track(meas[0].meta.track) if meas[0].meta.track or not trans else None
+    base_psd = None
+    if trans:
+        from ..measure.residual import floor_density
+
+        floor = load_measurement(args.input, segment_s=args.segment, require_model=False)
+        base_psd = floor_density(floor.spectrum.estimate)
+
+    effects = [e.strip() for e in args.effects.split(",")] if args.effects else None
+    with task("calibrating", "hypotheses"):
+        res = calibrate(
+            [s for m in meas for s in m.spectra],
+            veh,
+            trk,
+            band=band,
+            effects=effects,
+            base_psd=base_psd,
+        )
+    d = res.as_dict()
+    if args.json:
+        text = json.dumps(d, indent=2, default=_json_default)
+        write_text_atomic(args.json, text)
+    if args.report:
+        from ..report.calibration import calibration_report
+
+        calibration_report(res, args.report)
+    commit_outputs()
+    _print_result(res, d, veh, VERDICTS)
+    for path in (args.json, args.report):
+        if path:
+            print(f"wrote {path}")
+    return 0
+
+
+def _print_result(res, d: dict, veh, verdicts: dict) -> None:
+    """The calibration result on stdout: errors before/after, effect, verdict, candidates."""
+    b, a = d["error_before"], d["error_after"]
+    used = res.bands[0]
+    print(
+        f"{', '.join(res.measurements)}: {veh.name} at {res.speeds_kmh} km/h, band "
+        f"{used[0]:g}-{used[1]:g} Hz"
+    )
+    if res.band_reason:
+        print(f"  band narrowed: {res.band_reason}")
+    print(
+        f"  error before: log-spectral {b['log_spectral_db']:.2f} dB, weighted r.m.s. "
+        f"{100 * b['weighted_rms_rel']:.1f} %"
+    )
+    print(
+        f"  error after:  log-spectral {a['log_spectral_db']:.2f} dB, weighted r.m.s. "
+        f"{100 * a['weighted_rms_rel']:.1f} %   (estimation noise {d['noise_floor_db']:.2f} dB)"
+    )
+    if d["effect"]:
+        e = d["effect"]
+        fixed = set(res.effect.fixed_keys)
+
+        def _par(k, v):
+            if not isinstance(v, float):
+                return f"{k} = {v}"
+            if k in fixed:
+                return f"{k} = {v:.4g} (fixed)"
+            u = e["uncertainty"].get(k)
+            return f"{k} = {v:.4g}" + (f" ± {u:.2g}" if u is not None and np.isfinite(u) else "")
+
+        pars = ", ".join(_par(k, v) for k, v in e["parameters"].items())
+        print(f"  identified: {e['name']} ({pars})")
+        for alt in e["indistinguishable"]:  # only what differs from the reported variant
+            alt_text = ", ".join(
+                f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+                for k, v in alt.items()
+                if v != e["parameters"].get(k)
+            )
+            print(f"    as good (not told apart by the data): {alt_text}")
+    print(
+        f"  track shape: level x{d['track_level']:.3g}, slope "
+        f"{d['track_slope_db_per_octave']:+.2f} dB/octave"
+    )
+    print(f"  verdict: {d['verdict']} - {verdicts[d['verdict']]}")
+    for ft in d["remaining_features"]:
+        sc = {None: "", True: ", scales with speed", False: ", fixed in frequency"}
+        print(
+            f"    remaining: {ft['frequency_hz']:.2f} Hz {ft['height_db']:+.1f} dB"
+            f"{sc[ft['scales_with_speed']]}"
+        )
+    if d["not_applicable"]:
+        print("  not applicable: " + ", ".join(x["name"] for x in d["not_applicable"]))
+    for c in d["candidates"][:4]:
+        print(f"    {c['name']:<24} dBIC {c['delta_ic']:9.1f}   LSD {c['log_spectral_db']:.2f} dB")
+
+
+def _calibrate_fleet(args, meas, band) -> int:
+    """``calibrate --fleet``: every record fitted on its own (on Dask with --scheduler)."""
+    import json
+
+    from ..measure.calibrate import calibrate_fleet
+    from ..track import load_track
+    from ..vehicles import load_vehicle
+
+    if args.input:
+        raise UsageError("--fleet fits records against their own declared model, not --input")
+    effects = [e.strip() for e in args.effects.split(",")] if args.effects else None
+    jobs = [
+        dict(
+            spectra=m.spectra,
+            vehicle=load_vehicle(m.meta.vehicle),
+            track=load_track(m.meta.track),
+            band=band,
+            effects=effects,
+        )
+        for m in meas
+    ]
+    client = None
+    if args.scheduler:
+        from dask.distributed import Client
+
+        client = Client(args.scheduler)
+    try:
+        results = calibrate_fleet(jobs, client)
+    finally:
+        if client is not None:
+            client.close()
+    docs = [r.as_dict() for r in results]
+    if args.json:
+        write_text_atomic(args.json, json.dumps(docs, indent=2, default=_json_default))
+    for d in docs:
+        eff = d["effect"]["name"] if d["effect"] else "no effect"
+        b, a = d["error_before"]["log_spectral_db"], d["error_after"]["log_spectral_db"]
+        print(
+            f"{d['measurement']}: {d['verdict']}, {eff}; log-spectral {b:.2f} -> {a:.2f} dB "
+            f"(floor {d['noise_floor_db']:.2f} dB)"
+        )
+    if args.json:
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _json_default(o):
+    if isinstance(o, np.floating | np.integer):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)

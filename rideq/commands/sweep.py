@@ -1,0 +1,140 @@
+"""``rideq sweep``: carbody acceleration PSDs over a range of speeds, the table, the files.
+
+Thin: parses the options, calls :func:`rideq.sweep`, writes the netCDF file and
+the report (:func:`rideq.report.command.write_sweep_report`) and prints the
+per-speed table with the flags worded by :mod:`rideq.report.stability`.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+import numpy as np
+
+from .._fileio import atomic_write, commit_outputs
+from .._progress import callback, task
+from . import UsageError
+
+__all__ = ["add_parser", "run", "parse_speeds", "MAX_SPEEDS"]
+
+#: most speeds one ``rideq sweep`` accepts (use parameter studies for more)
+MAX_SPEEDS = 10_000
+
+
+def parse_speeds(text: str) -> np.ndarray:
+    """Parse ``"100:300:10"`` (start:stop:step, inclusive), ``"100,200"`` or ``"300"`` [km/h]."""
+    try:
+        if ":" in text:
+            parts = [float(p) for p in text.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            a, b, step = parts
+            if step <= 0 or b < a:
+                raise UsageError(f"--speeds {text!r}: need start <= stop and step > 0 (km/h)")
+            vals = np.arange(a, b + step * 1e-9 + step / 2, step)
+            vals = vals[vals <= b + 1e-9 * max(1.0, abs(b))]
+        else:
+            vals = np.array([float(p) for p in text.split(",") if p.strip()])
+    except ValueError:
+        raise UsageError(
+            f"--speeds {text!r}: expected start:stop:step or a comma list of km/h"
+        ) from None
+    if vals.size == 0 or np.any(~np.isfinite(vals)) or np.any(vals <= 0):
+        raise UsageError(f"--speeds {text!r}: speeds must be positive km/h")
+    if vals.size > MAX_SPEEDS:
+        raise UsageError(f"--speeds {text!r}: {vals.size} speeds; at most {MAX_SPEEDS} per sweep")
+    return vals
+
+
+def add_parser(subparsers):
+    """Register ``sweep``; returns the parser."""
+    ss = subparsers.add_parser("sweep", help="carbody acceleration PSDs over a range of speeds")
+    ss.add_argument("--vehicle", default="shinkansen100", help="vehicle name or TOML path")
+    ss.add_argument("--track", default="german-low", help="track spectrum name or path")
+    ss.add_argument("--speeds", default="100:300:10", help="km/h: start:stop:step or a,b,c")
+    ss.add_argument("--fmax", type=float, default=80.0, help="highest frequency [Hz]")
+    ss.add_argument("--df", type=float, default=0.05, help="frequency step [Hz]")
+    ss.add_argument("--locations", default=None, help="comma list of names or positions x [m]")
+    ss.add_argument(
+        "--out",
+        default=None,
+        help="netCDF output file (default sweep.nc, or sweep-N.nc if that exists; '' for none)",
+    )
+    ss.add_argument("--report", default=None, metavar="HTML", help="also write the HTML report")
+    ss.set_defaults(func=run)
+    return ss
+
+
+def run(args) -> int:
+    """Run ``sweep``: the Dataset, its file and report, the table; returns 0."""
+    from .._validate import default_frequency
+    from ..speedsweep import sweep
+
+    speeds = parse_speeds(args.speeds)
+    f = default_frequency(args.fmax, args.df)
+    locations = None
+    if args.locations:
+        locations = []
+        for item in args.locations.split(","):
+            item = item.strip()
+            try:
+                locations.append(float(item))
+            except ValueError:
+                locations.append(item)
+    progress = callback("sweeping", "speeds")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # reported in the table instead
+        ds = sweep(
+            args.vehicle,
+            args.track,
+            speed_kmh=speeds,
+            frequency=f,
+            locations=locations,
+            progress=progress,
+        )
+    ds.attrs["command"] = "rideq " + " ".join(getattr(args, "argv", sys.argv[1:]))
+    if args.out:
+        atomic_write(args.out, lambda tmp: ds.to_netcdf(tmp, format="NETCDF4"))
+    if args.report:
+        from ..report.command import write_sweep_report
+
+        with task("report", "figures"):
+            write_sweep_report(ds, None, args.report)  # the stored definitions
+    commit_outputs()  # every output succeeded: rename them all, then print
+    _print_sweep_table(ds)
+    from ..report.stability import stability_note
+    from ..vehicles import load_vehicle
+
+    for line in stability_note(load_vehicle(args.vehicle)):  # a reading that changes stability
+        print(line)
+    for path in (args.out, args.report):
+        if path:
+            print(f"wrote {path}")
+    return 0
+
+
+def _print_sweep_table(ds) -> None:
+    """The sweep table on stdout, each flag on stderr and as a footnote under the table."""
+    from .._stored import stored_vehicle
+    from ..report.stability import flag_lines
+
+    try:
+        vehicle = stored_vehicle(ds.attrs)
+    except Exception:  # noqa: BLE001  (the flags are shown even if the description is not)
+        vehicle = None
+    lines = flag_lines(ds, vehicle)
+    flags = [fl for fl, _ in lines]
+    for _, text in lines:
+        sys.stderr.write(f"rideq: warning: {text}\n")
+    from ..report.console import n_mv_label, sweep_table_text
+
+    comfort = "wz" in ds and "n_mv" in ds
+    print(
+        f"{ds.attrs['vehicle']} on {ds.attrs['track']}, "
+        f"{float(ds.frequency[0]):g}-{float(ds.frequency[-1]):g} Hz: r.m.s. acceleration [m/s2]"
+        + (f", Sperling Wz and {n_mv_label(ds, standard=True)} (P95 basis)" if comfort else "")
+    )
+    print(sweep_table_text(ds, flags=flags))
+    for fl, text in lines:
+        print(f"  {fl.mark}: {text}")
