@@ -39,8 +39,9 @@ from pathlib import Path
 import numpy as np
 
 import rideq
+from rideq.excitation import input_psd
 from rideq.response import _Engine, output_psd
-from rideq.speedsweep import add_comfort, input_psd
+from rideq.speedsweep import add_comfort
 
 SPEEDS = np.linspace(20.0, 160.0, 71)
 FREQ = np.linspace(0.05, 80.0, 4096)
@@ -143,7 +144,7 @@ def main() -> None:
     if a.big_only:  # child process: 10^7 lines, 1e-5 Hz apart up to 100 Hz, one speed
         import resource
 
-        from rideq.speedsweep import default_frequency
+        from rideq._validate import default_frequency
 
         t0 = time.perf_counter()
         big = rideq.sweep(

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 import rideq
+from rideq._validate import default_frequency, default_speeds_kmh
 from rideq.response import frequency_response
-from rideq.speedsweep import default_frequency, default_speeds_kmh
 
 
 def timeit(fn, repeat: int) -> dict:

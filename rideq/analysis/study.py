@@ -738,6 +738,34 @@ def _study_attrs(probe, veh, trk, design, t0: str) -> dict:
     return attrs
 
 
+def _run_chunks(plan, design, chunk_size, client, target, attrs, progress):
+    """Evaluate the design chunk by chunk (in this process or on ``client``) into the sink
+    ``target`` names (memory, netCDF, zarr); returns (Dataset, the unstable tally)."""
+    cl, close = _resolve_client(client)
+    try:
+        size = int(chunk_size) if chunk_size is not None else _auto_chunk(design.size, cl)
+        chunks = [(s, design.rows[s : s + size]) for s in range(0, design.size, size)]
+        if target is None:
+            sink: Any = _MemorySink(design.size, attrs)
+        elif target[1] == "netcdf":
+            sink = _NetCDFSink(target[0], attrs, size)
+        else:
+            sink = _ZarrSink(target[0], attrs, size)
+        tally = _UnstableTally(sink)
+        try:
+            if cl is None:
+                _run_local(plan, chunks, tally, progress, design.size)
+            else:
+                _run_distributed(cl, plan, chunks, tally, progress, design.size)
+        except BaseException:
+            sink.abort()
+            raise
+        ds = sink.finish()
+    finally:
+        close()
+    return ds, tally
+
+
 def parameter_study(
     vehicle: Vehicle | str | os.PathLike[str],
     track: TrackSpectrum | str | os.PathLike[str],
@@ -887,28 +915,7 @@ def parameter_study(
         ),
     )
 
-    cl, close = _resolve_client(client)
-    try:
-        size = int(chunk_size) if chunk_size is not None else _auto_chunk(design.size, cl)
-        chunks = [(s, design.rows[s : s + size]) for s in range(0, design.size, size)]
-        if target is None:
-            sink: Any = _MemorySink(design.size, attrs)
-        elif target[1] == "netcdf":
-            sink = _NetCDFSink(target[0], attrs, size)
-        else:
-            sink = _ZarrSink(target[0], attrs, size)
-        tally = _UnstableTally(sink)
-        try:
-            if cl is None:
-                _run_local(plan, chunks, tally, progress, design.size)
-            else:
-                _run_distributed(cl, plan, chunks, tally, progress, design.size)
-        except BaseException:
-            sink.abort()
-            raise
-        ds = sink.finish()
-    finally:
-        close()
+    ds, tally = _run_chunks(plan, design, chunk_size, client, target, attrs, progress)
     if tally.unstable:
         warnings.warn(
             f"{veh.name}: {tally.unstable} of {design.size} variants are linearly unstable "

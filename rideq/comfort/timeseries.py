@@ -473,6 +473,23 @@ def _direction(d, s, fs, name, std, parameter_set, block_s, cc_step_s, fmin, fma
     }
 
 
+_METHODS = {
+    "weighting_method": "single-pass FFT multiplication by exact W(f), "
+    "zero-padded (rideq.comfort.timeseries)",
+    "percentile_method": "measured 5-s blocks, linear interpolation",
+}
+
+
+def _n_mv(blocks: dict, wrms: dict, zones) -> tuple[np.ndarray, float]:
+    """EN 12299 N_MV per zone from the P95 of the measured 5-s blocks, and from the
+    whole-record weighted r.m.s. (stationary)."""
+    vals = []
+    for b0, b1 in zones:
+        pz = {d: float(np.percentile(b[b0:b1], 95)) for d, b in blocks.items()}
+        vals.append(float(n_mv_index(pz.get("x"), pz.get("y"), pz.get("z"))))
+    return np.asarray(vals), float(n_mv_index(wrms.get("x"), wrms.get("y"), wrms.get("z")))
+
+
 def evaluate_series(
     acc: Mapping[str, ArrayLike | None],
     fs: float,
@@ -527,15 +544,8 @@ def evaluate_series(
             "for the 5-s r.m.s. values, percentiles and N_MV"
         )
     names = DIRECTION_WEIGHTINGS[std]
-    attrs: dict[str, Any] = {
-        "standard": std,
-        "block_s": float(block_s),
-        "zone_s": float(zone_s),
-        "sample_rate_hz": float(fs),
-        "weighting_method": "single-pass FFT multiplication by exact W(f), "
-        "zero-padded (rideq.comfort.timeseries)",
-        "percentile_method": "measured 5-s blocks, linear interpolation",
-    }
+    attrs: dict[str, Any] = {"standard": std, "block_s": float(block_s), "zone_s": float(zone_s),
+                             "sample_rate_hz": float(fs), **_METHODS}  # fmt: skip
     per = {
         d: _direction(d, s, fs, names[d], std, parameter_set, block_s, cc_step_s, fmin, fmax)
         for d, s in series.items()
@@ -553,15 +563,7 @@ def evaluate_series(
         wz["lateral"] = per["y"]["wz"]
     missing = tuple(d for d in ("x", "y", "z") if d not in series)
     zones, attrs["zones_complete"] = _zones(blocks["z"].size, zone_s, block_s)
-    n_mv = None
-    n_mv_stat = None
-    if std == "EN 12299":
-        vals = []
-        for b0, b1 in zones:
-            pz = {d: float(np.percentile(blocks[d][b0:b1], 95)) for d in series}
-            vals.append(float(n_mv_index(pz.get("x"), pz.get("y"), pz.get("z"))))
-        n_mv = np.asarray(vals)
-        n_mv_stat = float(n_mv_index(wrms.get("x"), wrms.get("y"), wrms.get("z")))
+    n_mv, n_mv_stat = _n_mv(blocks, wrms, zones) if std == "EN 12299" else (None, None)
     total = float(vibration_total_value(wrms.get("x"), wrms.get("y"), wrms.get("z")))
     return SeriesComfort(
         fs=float(fs),

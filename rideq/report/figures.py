@@ -293,6 +293,142 @@ MAX_FAN_LINES = 60
 """Most geometric-filter zero lines drawn per family on the PSD map."""
 
 
+def _psd_image(fig, ax, kmh, f, p, decades: float) -> None:
+    """The log-PSD image of ``p`` (speed, frequency) over speed [km/h] × frequency [Hz]
+    (a column of dots for one speed), ``decades`` below its maximum."""
+    import matplotlib
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lg = np.log10(np.where(p > 0, p, np.nan))
+    top = float(np.nanmax(lg)) if np.isfinite(lg).any() else 0.0
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
+    if kmh.size > 1:
+        mesh = ax.pcolormesh(
+            kmh,
+            f,
+            lg.T,
+            shading="nearest",
+            cmap=cmap,
+            vmin=top - decades,
+            vmax=top,
+            rasterized=True,  # a dense image: keeps an SVG small
+        )
+        fig.colorbar(mesh, ax=ax, label="log₁₀ PSD [(m/s²)²/Hz]")
+    else:
+        ax.scatter(
+            np.full(f.size, kmh[0]),
+            f,
+            c=lg[0],
+            cmap=cmap,
+            s=4,
+            vmin=top - decades,
+            vmax=top,
+            rasterized=True,
+        )
+
+
+def _filter_fans(ax, geo, vlo: float, vhi: float, fmax: float, loc: str, orders: int) -> list:
+    """Wheelbase and bogie-base filter zeros f = kV (k from ``geo``'s wheelbase w and bogie
+    distance p [m]) as lines over [vlo, vhi] km/h; returns the legend handles."""
+    handles: list = []
+    pdist, w = geo.bogie_distance, geo.wheelbase
+    vv = np.linspace(vlo, vhi, 64) / 3.6  # f = kV is a curve on the log axis
+
+    def fan(step, offset, style, label, count=None):
+        n0 = 0 if offset else 1
+        n = n0
+        # at most MAX_FAN_LINES lines: near V = 0 every line f = kV crosses the map
+        count = MAX_FAN_LINES if count is None else min(count, MAX_FAN_LINES)
+        while n < n0 + count:
+            k = (n + offset) / step
+            if k * vv[0] > fmax:
+                break
+            (ln,) = ax.plot(vv * 3.6, k * vv, **style, label=label if n == n0 else None)
+            if n == n0:
+                handles.append(ln)
+            n += 1
+
+    fan(w, 0.5, {"color": "w", "ls": "--", "lw": 1.1}, "wheelbase filter zeros")
+    fan(
+        pdist,
+        0.5,
+        {"color": "w", "ls": ":", "lw": 0.8},
+        f"bogie-base zeros, symmetric (first {orders})",
+        orders,
+    )
+    if loc != "centre":
+        fan(
+            pdist,
+            0.0,
+            {"color": "#bbbbbb", "ls": (0, (1, 3)), "lw": 0.8},
+            f"bogie-base zeros, antisymmetric (first {orders})",
+            orders,
+        )
+    return handles
+
+
+def _critical_marks(ax, table, d: str, vlo: float, vhi: float, fmax: float) -> list:
+    """The critical velocities of ``table`` in the map's direction ``d`` (circles, mode
+    lines, hunting line); returns the legend handles."""
+    handles: list = []
+    mx = table[
+        (table.condition == "bogie_base_maximum")
+        & (table.frequency_hz <= fmax)
+        & (table.speed_kmh >= vlo)
+        & (table.speed_kmh <= vhi)
+        & (table.direction == d)
+    ]
+    first = True
+    for r in mx.itertuples(index=False):
+        ax.axvline(r.speed_kmh, color="#ff8c00", lw=0.7, alpha=0.6)
+        (ln,) = ax.plot(
+            r.speed_kmh,
+            r.frequency_hz,
+            "o",
+            mfc="none",
+            mec="#ff8c00",
+            ms=8,
+            mew=1.6,
+            label="critical velocity (max. bogie-base excitation)" if first else None,
+        )
+        ax.annotate(
+            f"m={r.order}",
+            (r.speed_kmh, r.frequency_hz),
+            textcoords="offset points",
+            xytext=(4, 4),
+            color="w",
+            fontsize=7,
+        )
+        if first:
+            handles.append(ln)
+        first = False
+    # "mode 2 (bounce)": the table's name and the shape word of its label
+    marks = {
+        f"{m} ({lab.split(' ')[1]})" if " " in lab else m: fm
+        for m, lab, fm in zip(mx["mode"], mx.label, mx.frequency_hz, strict=True)
+    }
+    spots = _spread_labels(list(marks.values()))
+    for (name, fm), y in zip(marks.items(), spots, strict=True):
+        ax.axhline(fm, color="#ff8c00", lw=0.5, ls=":", alpha=0.7)
+        ax.annotate(
+            f"{name}, {fm:.2f} Hz",
+            (1.0, y),
+            xycoords=("axes fraction", "data"),
+            textcoords="offset points",
+            xytext=(-3, 2),
+            ha="right",
+            va="bottom",
+            color="#ffb347",
+            fontsize=7,
+        )
+    hunt = table[
+        (table.condition == "hunting") & (table.speed_kmh >= vlo) & (table.speed_kmh <= vhi)
+    ]
+    for r in hunt.itertuples(index=False):
+        handles.append(ax.axvline(r.speed_kmh, color="r", lw=1.6, label="hunting speed"))
+    return handles
+
+
 def psd_map(
     ds: xr.Dataset,
     location: str | None = None,
@@ -354,37 +490,8 @@ def psd_map(
     if not sel.any():
         raise InputError(f"no frequency of the sweep in {lo:g}-{fmax:g} Hz")
     kmh = ds.speed_kmh.values
-    p = ds.psd.sel(location=loc, direction=d).values[:, sel]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lg = np.log10(np.where(p > 0, p, np.nan))
-    top = float(np.nanmax(lg)) if np.isfinite(lg).any() else 0.0
-    import matplotlib
-
-    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
     fig, ax = _figure(figsize=(9.0, 5.6))
-    if kmh.size > 1:
-        mesh = ax.pcolormesh(
-            kmh,
-            f[sel],
-            lg.T,
-            shading="nearest",
-            cmap=cmap,
-            vmin=top - decades,
-            vmax=top,
-            rasterized=True,  # a dense image: keeps an SVG small
-        )
-        fig.colorbar(mesh, ax=ax, label="log₁₀ PSD [(m/s²)²/Hz]")
-    else:
-        ax.scatter(
-            np.full(sel.sum(), kmh[0]),
-            f[sel],
-            c=lg[0],
-            cmap=cmap,
-            s=4,
-            vmin=top - decades,
-            vmax=top,
-            rasterized=True,
-        )
+    _psd_image(fig, ax, kmh, f[sel], ds.psd.sel(location=loc, direction=d).values[:, sel], decades)
     vlo, vhi = float(kmh.min()), float(kmh.max())
     if vhi == vlo:
         vlo, vhi = max(vlo - 5.0, 0.0), vhi + 5.0
@@ -394,39 +501,7 @@ def psd_map(
     handles = []
     geo = veh.geometry() if veh is not None and veh.family.geometry is not None else None
     if geo is not None and geo.bogie_distance > 0 and geo.wheelbase > 0:
-        pdist, w = geo.bogie_distance, geo.wheelbase
-        vv = np.linspace(vlo, vhi, 64) / 3.6  # f = kV is a curve on the log axis
-
-        def fan(step, offset, style, label, count=None):
-            n0 = 0 if offset else 1
-            n = n0
-            # at most MAX_FAN_LINES lines: near V = 0 every line f = kV crosses the map
-            count = MAX_FAN_LINES if count is None else min(count, MAX_FAN_LINES)
-            while n < n0 + count:
-                k = (n + offset) / step
-                if k * vv[0] > fmax:
-                    break
-                (ln,) = ax.plot(vv * 3.6, k * vv, **style, label=label if n == n0 else None)
-                if n == n0:
-                    handles.append(ln)
-                n += 1
-
-        fan(w, 0.5, {"color": "w", "ls": "--", "lw": 1.1}, "wheelbase filter zeros")
-        fan(
-            pdist,
-            0.5,
-            {"color": "w", "ls": ":", "lw": 0.8},
-            f"bogie-base zeros, symmetric (first {orders})",
-            orders,
-        )
-        if loc != "centre":
-            fan(
-                pdist,
-                0.0,
-                {"color": "#bbbbbb", "ls": (0, (1, 3)), "lw": 0.8},
-                f"bogie-base zeros, antisymmetric (first {orders})",
-                orders,
-            )
+        handles += _filter_fans(ax, geo, vlo, vhi, fmax, loc, orders)
         if table is None:
             from ..analysis.critical import critical_velocity_table
 
@@ -434,61 +509,7 @@ def psd_map(
                 veh, speed_range_kmh=(vlo, vhi), hunting=False, orders=orders
             )
     if table is not None and len(table):
-        mx = table[
-            (table.condition == "bogie_base_maximum")
-            & (table.frequency_hz <= fmax)
-            & (table.speed_kmh >= vlo)
-            & (table.speed_kmh <= vhi)
-            & (table.direction == d)
-        ]
-        first = True
-        for r in mx.itertuples(index=False):
-            ax.axvline(r.speed_kmh, color="#ff8c00", lw=0.7, alpha=0.6)
-            (ln,) = ax.plot(
-                r.speed_kmh,
-                r.frequency_hz,
-                "o",
-                mfc="none",
-                mec="#ff8c00",
-                ms=8,
-                mew=1.6,
-                label="critical velocity (max. bogie-base excitation)" if first else None,
-            )
-            ax.annotate(
-                f"m={r.order}",
-                (r.speed_kmh, r.frequency_hz),
-                textcoords="offset points",
-                xytext=(4, 4),
-                color="w",
-                fontsize=7,
-            )
-            if first:
-                handles.append(ln)
-            first = False
-        # "mode 2 (bounce)": the table's name and the shape word of its label
-        marks = {
-            f"{m} ({lab.split(' ')[1]})" if " " in lab else m: fm
-            for m, lab, fm in zip(mx["mode"], mx.label, mx.frequency_hz, strict=True)
-        }
-        spots = _spread_labels(list(marks.values()))
-        for (name, fm), y in zip(marks.items(), spots, strict=True):
-            ax.axhline(fm, color="#ff8c00", lw=0.5, ls=":", alpha=0.7)
-            ax.annotate(
-                f"{name}, {fm:.2f} Hz",
-                (1.0, y),
-                xycoords=("axes fraction", "data"),
-                textcoords="offset points",
-                xytext=(-3, 2),
-                ha="right",
-                va="bottom",
-                color="#ffb347",
-                fontsize=7,
-            )
-        hunt = table[
-            (table.condition == "hunting") & (table.speed_kmh >= vlo) & (table.speed_kmh <= vhi)
-        ]
-        for r in hunt.itertuples(index=False):
-            handles.append(ax.axvline(r.speed_kmh, color="r", lw=1.6, label="hunting speed"))
+        handles += _critical_marks(ax, table, d, vlo, vhi, fmax)
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("frequency [Hz]")
     ax.set_title(
@@ -509,6 +530,55 @@ def psd_map(
 
 
 # --------------------------------------------------------------------------- PSDs
+def _psd_lines(ax, f, psd, idx, speeds, ok, lw, band, handles: dict) -> None:
+    """The PSDs (speed rows ``idx`` of ``psd`` on ``f`` [Hz]) of the stable speeds, with the
+    wheelbase-filter zeros f = (n + ½)V/(2 l_w) of each speed as triangles (``lw`` = l_w [m])."""
+    lo, hi = band
+    for k, (i, v) in enumerate(zip(idx, speeds, strict=True)):
+        if not ok[i]:
+            continue
+        (ln,) = ax.loglog(f, psd[i], lw=0.9, color=f"C{k}", label=f"{v:g} km/h")
+        handles.setdefault(ln.get_label(), ln)
+        if lw is None:
+            continue
+        zeros = (np.arange(0, 50) + 0.5) * (v / 3.6) / (2 * lw)
+        zeros = zeros[(zeros >= lo) & (zeros <= hi)]
+        if zeros.size:
+            (tri,) = ax.plot(
+                zeros,
+                np.full(zeros.size, 0.97),
+                "v",
+                color=f"C{k}",
+                ms=4,
+                transform=ax.get_xaxis_transform(),
+                label="_wheelbase",
+            )
+            handles.setdefault("wheelbase-filter zeros (▼, per speed)", tri)
+
+
+def _mode_lines(ax, modes, d: str, label: bool, handles: dict) -> None:
+    """Dotted lines at the carbody modes of direction ``d`` (named when ``label``)."""
+    for name, fm in modes:
+        if d == "z" and name in ("lateral", "roll", "yaw"):
+            continue
+        if d == "y" and name in ("bounce", "pitch"):
+            continue
+        mline = ax.axvline(fm, color="0.45", lw=0.7, ls=":", label="_mode")
+        handles.setdefault("carbody modes (dotted)", mline)
+        if label:
+            ax.text(
+                fm,
+                0.03,
+                f" {name}",
+                rotation=90,
+                fontsize=6.5,
+                color="0.35",
+                transform=ax.get_xaxis_transform(),
+                va="bottom",
+                ha="center",
+            )
+
+
 def psd_at_speeds(
     ds: xr.Dataset,
     speeds_kmh: Sequence[float] | None = None,
@@ -575,50 +645,10 @@ def psd_at_speeds(
     for a, d in enumerate(dirs):
         for b, loc in enumerate(locs):
             ax = axes[a, b]
-            for k, (i, v) in enumerate(zip(idx, speeds, strict=True)):
-                if not ok[i]:
-                    continue
-                (ln,) = ax.loglog(
-                    f[sel],
-                    ds.psd.sel(location=loc, direction=d).values[i, sel],
-                    lw=0.9,
-                    color=f"C{k}",
-                    label=f"{v:g} km/h",
-                )
-                handles.setdefault(ln.get_label(), ln)
-                if lw is not None:
-                    zeros = (np.arange(0, 50) + 0.5) * (v / 3.6) / (2 * lw)
-                    zeros = zeros[(zeros >= lo) & (zeros <= hi)]
-                    if zeros.size:
-                        (tri,) = ax.plot(
-                            zeros,
-                            np.full(zeros.size, 0.97),
-                            "v",
-                            color=f"C{k}",
-                            ms=4,
-                            transform=ax.get_xaxis_transform(),
-                            label="_wheelbase",
-                        )
-                        handles.setdefault("wheelbase-filter zeros (▼, per speed)", tri)
-            for name, fm in modes:
-                if d == "z" and name in ("lateral", "roll", "yaw"):
-                    continue
-                if d == "y" and name in ("bounce", "pitch"):
-                    continue
-                mline = ax.axvline(fm, color="0.45", lw=0.7, ls=":", label="_mode")
-                handles.setdefault("carbody modes (dotted)", mline)
-                if a == 0 and b == 0 or (b == 0 and d != dirs[0]):
-                    ax.text(
-                        fm,
-                        0.03,
-                        f" {name}",
-                        rotation=90,
-                        fontsize=6.5,
-                        color="0.35",
-                        transform=ax.get_xaxis_transform(),
-                        va="bottom",
-                        ha="center",
-                    )
+            psd = ds.psd.sel(location=loc, direction=d).values
+            _psd_lines(ax, f[sel], psd[:, sel], idx, speeds, ok, lw, (lo, hi), handles)
+            label = a == 0 and b == 0 or (b == 0 and d != dirs[0])
+            _mode_lines(ax, modes, d, label, handles)
             ax.set_title(f"{loc}, {_DIRECTION_WORD.get(d, d)}", fontsize=9)
             ax.grid(True, which="both", alpha=0.25)
             ax.set_xlim(lo, hi)

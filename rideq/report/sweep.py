@@ -559,47 +559,42 @@ def _third_octave_section(ds: xr.Dataset, worst: dict, exposures: Sequence[str])
 
 
 # --------------------------------------------------------------------------- report
-def sweep_report(
-    ds: xr.Dataset,
-    vehicle: Vehicle | str | Path | None = None,
-    path: str | Path | None = None,
-    *,
-    track: TrackSpectrum | str | Path | None = None,
-    psd_speeds_kmh: Sequence[float] | None = None,
-    locations: Sequence[str] | None = None,
-    figures_dir: str | Path | None = None,
-    figure_format: str = "png",
-    fmax_map: float = 30.0,
-    exposures: Sequence[str] = _EXPOSURES,
-) -> str:
-    """Render the HTML report of a sweep; write it to ``path`` if given.
+def _findings(ds, veh, trk, notes: list[str]):
+    """(critical-velocity table, worst case, warnings, results HTML) of a sweep: the
+    analyses the report leads with."""
+    kmh = ds.speed_kmh.values
+    table = None
+    if veh is not None:
+        from ..analysis.critical import critical_velocity_table
+        from ..analysis.stability import hunting_speed
 
-    Parameters
-    ----------
-    ds : sweep Dataset (:func:`rideq.sweep`, or read back from netCDF)
-    vehicle : the Vehicle (or name / path); default the one ``ds.attrs`` names,
-        with its recorded parameter changes (:func:`~rideq.report.figures.sweep_vehicle`)
-    path : output HTML file, written atomically
-    track : the TrackSpectrum (or name / path); default ``ds.attrs["track"]``
-    psd_speeds_kmh : speeds of the PSD figure [km/h] (default lowest, worst, highest)
-    locations : locations of the PSD and comfort figures (default all)
-    figures_dir : also write every figure there as ``NAME.png`` / ``NAME.svg``
-    figure_format : ``"png"`` or ``"svg"`` for ``figures_dir``
-    fmax_map : upper frequency of the PSD map [Hz]
-    exposures : ISO 2631 (1985) exposure times compared
+        # the sweep's speeds widened by 20 % each way: near-misses show too; the
+        # hunting scan is shared with the stability-by-choice note (one per reading)
+        table = critical_velocity_table(
+            veh,
+            speed_range_kmh=(0.8 * float(kmh.min()), 1.2 * float(kmh.max())),
+            hunting=hunting_speed(veh) if "y" in veh.directions else False,
+        )
+    ok = np.asarray(ds.stable.values, dtype=bool)
+    for flag in ("accurate", "excited"):  # a speed that failed its check or had no input is NaN
+        if flag in ds.variables:
+            ok = ok & np.asarray(ds[flag].values, dtype=bool)
+    worst = F.worst_case(ds) if ok.any() else None
+    choices = []
+    if veh is not None:
+        from ..analysis.stability import stability_by_choice
 
-    Returns
-    -------
-    str
-        The HTML document.  It embeds its figures as PNG data URIs and has no
-        external reference.
+        choices = stability_by_choice(veh)
+    warnings = notes + sweep_warnings(ds, veh, trk, table)
+    results, choice_text = _results(ds, veh, worst, table, choices, 0)
+    warnings += [ln for ln in choice_text if ln.startswith("Stability depends")]
+    results, _ = _results(ds, veh, worst, table, choices, len(warnings))
+    return table, worst, warnings, results
 
-    Raises
-    ------
-    InputError
-        A Dataset that is not a sweep (no ``psd``/``stable``), an unknown
-        figure format, a missing output folder.
-    """
+
+def _check_report_args(ds, path, figures_dir, figure_format, psd_speeds_kmh) -> Path | None:
+    """Refuse what :func:`sweep_report` cannot do before anything is drawn; returns the
+    figures folder (None: none asked for)."""
     for name in ("psd", "stable", "speed_kmh"):
         if name not in ds.variables:
             raise InputError(f"not a rideq sweep Dataset: variable {name!r} is missing")
@@ -618,49 +613,14 @@ def sweep_report(
             raise InputError(f"{path}: output folder does not exist: {folder}")
     for v in psd_speeds_kmh or ():  # before any figure is drawn or folder made
         F._speed_index(ds, v)
-    veh, notes = F.sweep_vehicle(ds, vehicle)
-    trk, tnotes = _load_track(ds, track)
-    notes += tnotes
-    kmh = ds.speed_kmh.values
-    table = None
-    if veh is not None:
-        from ..analysis.critical import critical_velocity_table
-        from ..analysis.stability import hunting_speed
+    return fig_dir
 
-        # the sweep's speeds widened by 20 % each way: near-misses show too; the
-        # hunting scan is shared with the stability-by-choice note (one per reading)
-        table = critical_velocity_table(
-            veh,
-            speed_range_kmh=(0.8 * float(kmh.min()), 1.2 * float(kmh.max())),
-            hunting=hunting_speed(veh) if "y" in veh.directions else False,
-        )
-    ok = np.asarray(ds.stable.values, dtype=bool)
-    if "accurate" in ds.variables:  # a speed that failed its accuracy check is NaN too
-        ok = ok & np.asarray(ds.accurate.values, dtype=bool)
-    worst = F.worst_case(ds) if ok.any() else None
-    choices = []
-    if veh is not None:
-        from ..analysis.stability import stability_by_choice
 
-        choices = stability_by_choice(veh)
-    warnings = notes + sweep_warnings(ds, veh, trk, table)
-    results, choice_text = _results(ds, veh, worst, table, choices, 0)
-    warnings += [ln for ln in choice_text if ln.startswith("Stability depends")]
-    results, _ = _results(ds, veh, worst, table, choices, len(warnings))
-
-    from .._progress import report
-
-    n_figures = len(ds.direction) + 5
-    drawn = [0]
-
-    def embed(name: str, fig, caption: str) -> str:
-        drawn[0] += 1
-        report(drawn[0], n_figures)  # progress on the terminal when the CLI opened a task
-        if fig_dir is not None:
-            fig_dir.mkdir(exist_ok=True)
-            F.save_figure(fig, fig_dir / f"{name}.{figure_format}", figure_format)
-        return _img(name, figure_data_uri(fig), caption)
-
+def _figure_sections(
+    ds, veh, worst, table, embed, psd_speeds_kmh, locations, fmax_map, exposures
+) -> dict[str, str]:
+    """The HTML of the figure and table sections, by section title (``embed(name, fig,
+    caption)`` draws and embeds one figure)."""
     dirs = [str(d) for d in ds.direction.values]
     none = _para("No stable speed that passed its accuracy check: nothing to show.", "warn")
     maps = psds = iso = frf = comfort = third = comfort_tab = third_tab = none
@@ -729,14 +689,7 @@ def sweep_report(
         eig = _eigen_section(veh, worst["speed"])
     else:
         eig = _eigen_section(veh, float(ds.speed.values[0]))
-    warn_html = (
-        "".join(f"<p class='warn'>{escape(w)}</p>" for w in warnings)
-        if warnings
-        else _para("None.")
-    )
-    bodies = {
-        "Results": results,
-        "Warnings": warn_html,
+    return {
         "PSD map over speed and frequency": maps,
         "PSDs at chosen speeds and locations": psds,
         "PSD against the ISO 2631 boundaries": iso,
@@ -745,8 +698,82 @@ def sweep_report(
         "One-third-octave r.m.s. at the worst speed": third,
         "Comfort indices per speed": comfort_tab,
         "One-third-octave bands at the worst speed": third_tab,
-        "Critical velocities": _critical_section(table, ds),
         "Eigenvalues": eig,
+    }
+
+
+def sweep_report(
+    ds: xr.Dataset,
+    vehicle: Vehicle | str | Path | None = None,
+    path: str | Path | None = None,
+    *,
+    track: TrackSpectrum | str | Path | None = None,
+    psd_speeds_kmh: Sequence[float] | None = None,
+    locations: Sequence[str] | None = None,
+    figures_dir: str | Path | None = None,
+    figure_format: str = "png",
+    fmax_map: float = 30.0,
+    exposures: Sequence[str] = _EXPOSURES,
+) -> str:
+    """Render the HTML report of a sweep; write it to ``path`` if given.
+
+    Parameters
+    ----------
+    ds : sweep Dataset (:func:`rideq.sweep`, or read back from netCDF)
+    vehicle : the Vehicle (or name / path); default the one ``ds.attrs`` names,
+        with its recorded parameter changes (:func:`~rideq.report.figures.sweep_vehicle`)
+    path : output HTML file, written atomically
+    track : the TrackSpectrum (or name / path); default ``ds.attrs["track"]``
+    psd_speeds_kmh : speeds of the PSD figure [km/h] (default lowest, worst, highest)
+    locations : locations of the PSD and comfort figures (default all)
+    figures_dir : also write every figure there as ``NAME.png`` / ``NAME.svg``
+    figure_format : ``"png"`` or ``"svg"`` for ``figures_dir``
+    fmax_map : upper frequency of the PSD map [Hz]
+    exposures : ISO 2631 (1985) exposure times compared
+
+    Returns
+    -------
+    str
+        The HTML document.  It embeds its figures as PNG data URIs and has no
+        external reference.
+
+    Raises
+    ------
+    InputError
+        A Dataset that is not a sweep (no ``psd``/``stable``), an unknown
+        figure format, a missing output folder.
+    """
+    fig_dir = _check_report_args(ds, path, figures_dir, figure_format, psd_speeds_kmh)
+    veh, notes = F.sweep_vehicle(ds, vehicle)
+    trk, tnotes = _load_track(ds, track)
+    notes += tnotes
+    table, worst, warnings, results = _findings(ds, veh, trk, notes)
+    from .._progress import report
+
+    n_figures = len(ds.direction) + 5
+    drawn = [0]
+
+    def embed(name: str, fig, caption: str) -> str:
+        drawn[0] += 1
+        report(drawn[0], n_figures)  # progress on the terminal when the CLI opened a task
+        if fig_dir is not None:
+            fig_dir.mkdir(exist_ok=True)
+            F.save_figure(fig, fig_dir / f"{name}.{figure_format}", figure_format)
+        return _img(name, figure_data_uri(fig), caption)
+
+    fig_html = _figure_sections(
+        ds, veh, worst, table, embed, psd_speeds_kmh, locations, fmax_map, exposures
+    )
+    warn_html = (
+        "".join(f"<p class='warn'>{escape(w)}</p>" for w in warnings)
+        if warnings
+        else _para("None.")
+    )
+    bodies = {
+        "Results": results,
+        "Warnings": warn_html,
+        **fig_html,
+        "Critical velocities": _critical_section(table, ds),
         "Vehicle": _vehicle_section(ds, veh, notes),
         "Track": _track_section(trk),
         "Run": _run_section(ds, veh, trk),

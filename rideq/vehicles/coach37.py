@@ -322,13 +322,9 @@ def wheel_positions(p: dict) -> list[float]:
     return [lb + lw, lb - lw, -lb + lw, -lb - lw]
 
 
-def build(p: dict) -> Model:
-    """Assemble the coach from its parameters (see the module docstring)."""
-    h = heights(p)
-    trk = track_values(p)
-    series_track = _flag(p, "lateral_track")
-    W = axle_load(p) if _flag(p, "gravity_stiffness") else 0.0
-    m = Model("coach37")
+def _add_bodies(m: Model, p: dict, h: dict) -> tuple[tuple[float, ...], list[float]]:
+    """Carbody, bolsters, bogie frames and wheelsets (with their wheels); returns the
+    pivot and wheelset positions x [m]."""
     m.add_body(
         Body(
             "carbody",
@@ -372,7 +368,82 @@ def build(p: dict) -> Model:
             )
         )
         m.add_wheel(j, x)
+    return xb, xw
 
+
+def _add_wheel_rail(m: Model, p: dict, h: dict, trk: dict, j: int, x: float, series_track,
+                    W: float) -> None:  # fmt: skip
+    """Track contacts (vertical; lateral in parallel or through a rail node in series) and
+    the Kalker creep of wheelset ``j`` at ``x`` [m]."""
+    ws = f"wheelset{j}"
+    sides = ((+1.0, "left"), (-1.0, "right"))
+    rails = {}
+    for s, side in sides:
+        c = m.point(ws, x, s * p["a"], h["rail"])
+        m.add(
+            Contact(
+                c,
+                "z",
+                trk["kz"],
+                trk["cz"],
+                j,
+                {"vertical": 1.0, "cross_level": 0.5 * s},
+                name=f"{ws}.{side}.track_z",
+            )
+        )
+        if series_track:
+            rails[side] = add_rail_node(
+                m,
+                f"rail{j}_{side}",
+                x,
+                s * p["a"],
+                h["rail"],
+                p["m_rail"],
+                trk["ky"],
+                trk["cy"],
+                j,
+                LATERAL_GAINS[side],
+            )
+        else:
+            m.add(
+                Contact(
+                    c,
+                    "y",
+                    trk["ky"],
+                    trk["cy"],
+                    j,
+                    dict(LATERAL_GAINS[side]),
+                    name=f"{ws}.{side}.track_y",
+                )
+            )
+    m.add(
+        KalkerCreep(
+            m.point(ws, x, p["a"], h["rail"]),
+            m.point(ws, x, -p["a"], h["rail"]),
+            wheel=j,
+            r0=p["r0"],
+            conicity=p["conicity"],
+            f11=p["f11"],
+            f12=p["f12"],
+            f22=p["f22"],
+            f33=p["f33"],
+            axle_load=W,
+            roll_spin=_flag(p, "roll_spin"),
+            rail_left=rails.get("left"),
+            rail_right=rails.get("right"),
+            name=f"{ws}.creep",
+        )
+    )
+
+
+def build(p: dict) -> Model:
+    """Assemble the coach from its parameters (see the module docstring)."""
+    h = heights(p)
+    trk = track_values(p)
+    series_track = _flag(p, "lateral_track")
+    W = axle_load(p) if _flag(p, "gravity_stiffness") else 0.0
+    m = Model("coach37")
+    xb, xw = _add_bodies(m, p, h)
     sides = ((+1.0, "left"), (-1.0, "right"))
     for i, x in enumerate(xb, start=1):
         bol, bog = f"bolster{i}", f"bogie{i}"
@@ -405,63 +476,7 @@ def build(p: dict) -> Model:
             # primary longitudinal at the frame c.g. height: yaw coupling only
             a, b = m.point(bog, x, yw, h["bogie"]), m.point(ws, x, yw, h["bogie"])
             m.add(SpringDamper(a, b, "x", p["kBFWAx"], p["cBFWAx"], name=f"{ws}.{side}.primary_x"))
-        rails = {}
-        for s, side in sides:
-            c = m.point(ws, x, s * p["a"], h["rail"])
-            m.add(
-                Contact(
-                    c,
-                    "z",
-                    trk["kz"],
-                    trk["cz"],
-                    j,
-                    {"vertical": 1.0, "cross_level": 0.5 * s},
-                    name=f"{ws}.{side}.track_z",
-                )
-            )
-            if series_track:
-                rails[side] = add_rail_node(
-                    m,
-                    f"rail{j}_{side}",
-                    x,
-                    s * p["a"],
-                    h["rail"],
-                    p["m_rail"],
-                    trk["ky"],
-                    trk["cy"],
-                    j,
-                    LATERAL_GAINS[side],
-                )
-            else:
-                m.add(
-                    Contact(
-                        c,
-                        "y",
-                        trk["ky"],
-                        trk["cy"],
-                        j,
-                        dict(LATERAL_GAINS[side]),
-                        name=f"{ws}.{side}.track_y",
-                    )
-                )
-        m.add(
-            KalkerCreep(
-                m.point(ws, x, p["a"], h["rail"]),
-                m.point(ws, x, -p["a"], h["rail"]),
-                wheel=j,
-                r0=p["r0"],
-                conicity=p["conicity"],
-                f11=p["f11"],
-                f12=p["f12"],
-                f22=p["f22"],
-                f33=p["f33"],
-                axle_load=W,
-                roll_spin=_flag(p, "roll_spin"),
-                rail_left=rails.get("left"),
-                rail_right=rails.get("right"),
-                name=f"{ws}.creep",
-            )
-        )
+        _add_wheel_rail(m, p, h, trk, j, x, series_track, W)
     for i, e in enumerate(m.elements):
         role = ROLES.get(e.name.rsplit(".", 1)[-1])
         if role:

@@ -115,7 +115,9 @@ def _rel_err(a, b):
 @bounded(100)
 @given(data=st.data())
 def test_response_psd_is_nonnegative_and_nan_only_where_flagged(data):
-    """Every PSD of a sweep is finite and >= 0 at stable speeds; NaN only where stable=False."""
+    """Every PSD of a sweep is finite and >= 0 at evaluated speeds (stable, accurate, with
+    track input on the band); NaN only where a flag says why.  A speed flagged without
+    input (excited = False) has, independently, a track PSD of exactly 0 on the grid."""
     name, changes = data.draw(vehicles())
     veh = _vehicle(name, changes)
     track = data.draw(st.sampled_from(["german-low", "german-high", "fra-4", "chinese-hsr"]))
@@ -123,12 +125,16 @@ def test_response_psd_is_nonnegative_and_nan_only_where_flagged(data):
     f = data.draw(grids())
     ds = rideq.sweep(veh, track, speed_kmh=sorted(set(v)), frequency=f)
     psd = ds.psd.values
-    stable = ds.stable.values
-    assert np.all(np.isfinite(psd[stable])) and np.all(psd[stable] >= 0.0)
-    assert np.all(np.isnan(psd[~stable]))
+    excited = ds.excited.values
+    ok = ds.stable.values & ds.accurate.values & excited
+    assert np.all(np.isfinite(psd[ok])) and np.all(psd[ok] >= 0.0)
+    assert np.all(np.isnan(psd[~ok]))
+    trk = rideq.load_track(track)
+    for speed in ds.speed.values[~excited]:
+        assert all(np.all(trk.temporal(k, f, float(speed)) == 0.0) for k in trk.types)
     for var in ("rms", "weighted_rms", "wz", "n_mv"):
         vals = ds[var].values
-        assert np.all(np.isfinite(vals[stable])) and np.all(vals[stable] >= 0.0), var
+        assert np.all(np.isfinite(vals[ok])) and np.all(vals[ok] >= 0.0), var
     COUNTS["psd >= 0 (sweeps)"] += 1
 
 

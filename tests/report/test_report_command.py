@@ -4,8 +4,8 @@ import argparse
 
 import pytest
 
-from rideq.errors import InputError
 from rideq.commands import report as command
+from rideq.errors import InputError
 from rideq.report.command import write_sweep_report
 from rideq.report.sweep import SECTIONS
 
