@@ -77,18 +77,27 @@ def test_only_sweep_is_taken_from_speedsweep():
     assert all(names == ["sweep"] for names in taken.values()), taken
 
 
-def test_no_function_over_100_lines_in_the_restructured_modules():
-    """Issue 20 §6 for the modules this step restructured (the rest: see docs/design.md §8)."""
-    files = [
-        "speedsweep.py", "excitation.py", "schema.py", "_validate.py", "model/modes.py",
-        "analysis/stability.py", "report/stability.py", "commands/critical_speeds.py",
-        "comfort/weighting.py", "vehicles/families.py",
-    ]  # fmt: skip
-    long = []
-    for name in files:
-        for node in ast.walk(ast.parse((ROOT / "rideq" / name).read_text())):
+#: functions still over 100 lines (docstring included), each owned by an open item:
+#: issue 20 §5 (calibrate), §3 (simulate, synthetic, io), and two docstring-dominated ones
+LONG_FUNCTIONS = {
+    "measure/calibrate.py:calibrate",
+    "simulate/timedomain.py:simulate",
+    "measure/synthetic.py:synthetic_measurement",
+    "measure/io.py:read_time_series",
+    "analysis/optimise.py:optimise",
+    "analysis/study.py:parameter_study",
+    "report/calibration.py:calibration_report",
+}
+
+
+def test_no_function_over_100_lines():
+    """Issue 20 §6: no function over 100 lines (docstring included) anywhere in rideq/,
+    but the listed ones (docs/design.md §8); a new long function fails here."""
+    long = set()
+    for path in (ROOT / "rideq").rglob("*.py"):
+        name = path.relative_to(ROOT / "rideq").as_posix()
+        for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
-                n = node.end_lineno - node.lineno + 1
-                if n > 100:
-                    long.append(f"{name}:{node.name} ({n} lines)")
-    assert not long, long
+                if node.end_lineno - node.lineno + 1 > 100:
+                    long.add(f"{name}:{node.name}")
+    assert long <= LONG_FUNCTIONS, sorted(long - LONG_FUNCTIONS)

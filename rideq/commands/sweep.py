@@ -14,6 +14,7 @@ import numpy as np
 
 from .._fileio import atomic_write, commit_outputs
 from .._progress import callback, task
+from .._validate import speeds
 from . import UsageError
 
 __all__ = ["add_parser", "run", "parse_speeds", "MAX_SPEEDS"]
@@ -40,8 +41,9 @@ def parse_speeds(text: str) -> np.ndarray:
         raise UsageError(
             f"--speeds {text!r}: expected start:stop:step or a comma list of km/h"
         ) from None
-    if vals.size == 0 or np.any(~np.isfinite(vals)) or np.any(vals <= 0):
+    if vals.size == 0:
         raise UsageError(f"--speeds {text!r}: speeds must be positive km/h")
+    vals = speeds(vals, f"--speeds {text!r}: speeds", increasing=False)  # the one check
     if vals.size > MAX_SPEEDS:
         raise UsageError(f"--speeds {text!r}: {vals.size} speeds; at most {MAX_SPEEDS} per sweep")
     return vals
