@@ -602,7 +602,7 @@ def _resolve_profiles(lin, profiles, needed, V, fs, seed, dx):
             if p.quantity(kind) == "angle":
                 # vehicle inputs are rail displacements: an angle spectrum (ORE
                 # cross-level, over 2b) becomes the height difference 2b·φ, as in
-                # rideq.speedsweep.input_psd
+                # rideq.excitation.input_psd
                 prof = _ScaledProfile(prof, 2.0 * float(p.component(kind).parameters["b"]))
             periodic = [c for c in getattr(p, "periodic", ()) if c.kind == kind]
             if periodic:

@@ -5,11 +5,11 @@ import pytest
 from scipy import signal
 
 import rideq
+from rideq.excitation import input_psd
 from rideq.measure.io import read_time_series
 from rideq.measure.synthetic import synthetic_measurement
 from rideq.response import frequency_response, response_psd
 from rideq.simulate import band_rms
-from rideq.speedsweep import input_psd
 
 F1, F2 = 0.5, 20.0  # band compared [Hz]
 

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 import rideq
+from rideq.excitation import input_psd
 from rideq.response import FORWARD_ERROR_LIMIT, _Engine, output_psd
-from rideq.speedsweep import input_psd
 
 TRACK = rideq.load_track("german-low")
 V = 200 / 3.6
