@@ -86,6 +86,9 @@ DIRECTION_WEIGHTINGS: dict[str, dict[str, str]] = {
 
 _PAD_TIME_CONSTANTS = 25.0
 
+CONVENTIONS = "CF-1.10"
+"""Metadata convention of :meth:`SeriesComfort.to_dataset` (as the sweep Dataset's)."""
+
 
 def check_sample_rate(fs: float, fmax: float = 80.0) -> float:
     """Validate a sample rate [Hz] for evaluating weightings up to ``fmax`` [Hz].
@@ -318,13 +321,30 @@ class SeriesComfort:
         """Directions present, in z, y, x order."""
         return tuple(d for d in ("z", "y", "x") if d in self.weighted_rms)
 
+    @property
+    def n_mv_label(self) -> str:
+        """``"N_MV"``, or ``"N_MV (y only)"`` ... naming the axes it was computed from."""
+        from rideq.comfort.labels import n_mv_label
+
+        return n_mv_label({"missing_directions": ",".join(self.missing)})
+
+    def _partial_note(self) -> str:
+        """``""``, or ``"; y only"`` for a sum over fewer than three axes."""
+        present = [d for d in ("x", "y", "z") if d not in self.missing]
+        return f"; {', '.join(present)} only" if self.missing else ""
+
     def summary_lines(self) -> list[str]:
         """Human-readable lines with the indices (what ``rideq comfort`` prints)."""
         a = self.attrs
         lines = [
             f"record: {self.duration_s:g} s at {self.fs:g} Hz; directions: "
             f"{', '.join(self.directions)}"
-            + (f" (missing {', '.join(self.missing)}: counted as 0)" if self.missing else ""),
+            + (
+                f" (missing {', '.join(self.missing)}: counted as 0 in "
+                f"{'N_MV and ' if self.n_mv is not None else ''}a_v)"
+                if self.missing
+                else ""
+            ),
             f"standard: {self.edition}; weightings: "
             + ", ".join(f"{d} {a[f'parameter_set_{d}']}" for d in self.directions),
         ]
@@ -335,15 +355,20 @@ class SeriesComfort:
                 f"  {self.p50[d]:9.4f}  {self.p95[d]:9.4f}"
             )
         if self.n_mv is not None:
+            label = self.n_mv_label
             zone_note = "" if a["zones_complete"] else " (record shorter than one 5-min zone)"
             for i, ((b0, b1), v) in enumerate(zip(self.zone_blocks, self.n_mv, strict=True)):
                 t0 = b0 * a["block_s"]
                 t1 = b1 * a["block_s"]
                 lines.append(
-                    f"N_MV (P95 of 5-s r.m.s.) zone {i + 1} [{t0:g}-{t1:g} s]: {v:.3f}{zone_note}"
+                    f"{label}, P95 of 5-s r.m.s., zone {i + 1} [{t0:g}-{t1:g} s]: "
+                    f"{v:.3f}{zone_note}"
                 )
-            lines.append(f"N_MV (stationary r.m.s.): {self.n_mv_stationary:.3f}")
-        lines.append(f"vibration total value a_v (k = 1): {self.vibration_total:.4f} m/s2")
+            lines.append(f"{label}, stationary r.m.s.: {self.n_mv_stationary:.3f}")
+        lines.append(
+            f"vibration total value a_v (k = 1{self._partial_note()}): "
+            f"{self.vibration_total:.4f} m/s2"
+        )
         for k, v in self.wz.items():
             lines.append(f"Sperling Wz {k}: {v:.3f}")
         return lines
@@ -443,7 +468,11 @@ class SeriesComfort:
         ds["vibration_total_value"] = (
             (),
             self.vibration_total,
-            {"units": "m s-2", "long_name": "ISO 2631-1 vibration total value, k = 1"},
+            {
+                "units": "m s-2",
+                "long_name": f"ISO 2631-1 vibration total value (k = 1{self._partial_note()})",
+                "missing_directions": ",".join(self.missing),
+            },
         )
         if self.n_mv is not None:
             ds = ds.assign_coords(
@@ -454,7 +483,7 @@ class SeriesComfort:
                 np.asarray(self.n_mv),
                 {
                     "units": "1",
-                    "long_name": "EN 12299 mean comfort N_MV (floor)",
+                    "long_name": f"EN 12299 mean comfort {self.n_mv_label}, floor",
                     "n_mv_basis": "P95 of measured 5-s r.m.s. per 5-min zone",
                     "missing_directions": ",".join(self.missing),
                     "zones_complete": int(self.attrs["zones_complete"]),
@@ -465,8 +494,9 @@ class SeriesComfort:
                 float(self.n_mv_stationary),
                 {
                     "units": "1",
-                    "long_name": "N_MV from whole-record weighted r.m.s.",
+                    "long_name": f"{self.n_mv_label} from whole-record weighted r.m.s.",
                     "n_mv_basis": "stationary r.m.s.",
+                    "missing_directions": ",".join(self.missing),
                 },
             )
         ds.attrs.update(
@@ -477,6 +507,11 @@ class SeriesComfort:
             }
         )
         ds.attrs["psd_convention"] = "one-sided"
+        ds.attrs["Conventions"] = CONVENTIONS
+        ds.attrs["title"] = (
+            f"{self.edition or self.standard} comfort indices of a measured record "
+            f"({', '.join(self.directions)})"
+        )
         return ds
 
 
@@ -497,8 +532,10 @@ def evaluate_series(
     Parameters
     ----------
     acc
-        Acceleration per direction ``"x"``, ``"y"``, ``"z"`` (``"z"`` required,
-        missing or None directions count as 0 in N_MV), equal lengths. [m/s²]
+        Acceleration per direction ``"x"``, ``"y"``, ``"z"``: any non-empty
+        subset, equal lengths; missing or None directions count as 0 in N_MV
+        and a_v, and the results say so (``missing``, labels "N_MV (y only)").
+        [m/s²]
     fs
         Sample rate; fs/2 must reach ``fmax``. [Hz]
     standard
@@ -529,13 +566,14 @@ def evaluate_series(
     unknown = set(acc) - {"x", "y", "z"}
     if unknown:
         raise InputError(f"acc: unknown direction(s) {sorted(unknown)} (expected x, y, z)")
-    if "z" not in given:
-        raise InputError("acc: the vertical (z) acceleration is required")
+    if not given:
+        raise InputError("acc: no acceleration channel (expected some of x, y, z)")
     series = {d: _as_series(v, f"a{d}") for d, v in given.items()}
     lengths = {d: s.shape for d, s in series.items()}
     if len({s for s in lengths.values()}) != 1 or any(len(s) != 1 for s in lengths.values()):
         raise InputError(f"acc: channels must be 1-D with equal lengths (got {lengths})")
-    n = series["z"].size
+    first = next(iter(series))
+    n = series[first].size
     duration = n / fs
     if duration < block_s:
         raise InputError(
@@ -575,11 +613,13 @@ def evaluate_series(
             wz_v = float(sperling_wz(f, p, "vertical", rule="bins"))
         if d == "y":
             wz_y = float(sperling_wz(f, p, "lateral", rule="bins"))
-    wz = {"vertical": wz_v}
+    wz = {}
+    if "z" in series:
+        wz["vertical"] = wz_v
     if "y" in series:
         wz["lateral"] = wz_y
     missing = tuple(d for d in ("x", "y", "z") if d not in series)
-    nblocks = blocks["z"].size
+    nblocks = blocks[first].size
     per_zone = max(1, int(round(zone_s / block_s)))
     if nblocks >= per_zone:
         zones = [(i, i + per_zone) for i in range(0, nblocks - per_zone + 1, per_zone)]

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 import tomllib
 from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
@@ -523,7 +524,7 @@ def weighted_rms(
     fmin: float | None = None,
     fmax: float | None = None,
     rule: str = "trapezoid",
-) -> ComfortArray:
+) -> ComfortArray | Any:
     """Frequency-weighted r.m.s. acceleration a_w = √∫|W|²G df.
 
     Parameters
@@ -533,6 +534,9 @@ def weighted_rms(
     psd
         One-sided acceleration PSD, frequency on the last axis; leading axes
         broadcast (e.g. speed, location, direction). [m² s⁻⁴ Hz⁻¹]
+        An :class:`xarray.DataArray` may hold frequency on any dimension: the
+        dimension of ``f`` when ``f`` is a 1-D DataArray, else ``"frequency"``,
+        else its last dimension.
     name, standard, parameter_set
         As for :func:`weighting`.
     fmin, fmax
@@ -543,15 +547,17 @@ def weighted_rms(
 
     Returns
     -------
-    ComfortArray
+    ComfortArray or xarray.DataArray
         Shape ``psd.shape[:-1]`` [m/s²]; attrs record weighting, standard,
-        edition, parameter set and rule.
+        edition, parameter set and rule.  A DataArray ``psd`` gives a DataArray
+        with its dimensions and coordinates except the frequency dimension.
 
     Notes
     -----
     EN 12299:2009 / ISO 2631-1:1997 r.m.s. of the weighted acceleration,
     computed in the frequency domain (Parseval: mean square = ∫ one-sided PSD df).
     """
+    psd, relabel = _frequency_last(f, psd)
     fa = as_frequency_grid(f)
     check_rule(rule)
     wp = weighted_psd(fa, psd, name, standard, parameter_set=parameter_set)
@@ -562,4 +568,38 @@ def weighted_rms(
         "long_name": f"{wp.attrs['weighting']}-weighted r.m.s.",
         "integration": rule,
     }
-    return ComfortArray(np.sqrt(ms), attrs)
+    return relabel(ComfortArray(np.sqrt(ms), attrs))
+
+
+def _frequency_last(f: ArrayLike, psd: ArrayLike) -> tuple[ArrayLike, Any]:
+    """An xarray PSD with its frequency dimension last, and a function relabelling a result.
+
+    For anything but an :class:`xarray.DataArray` returns ``(psd, identity)``.
+    For a DataArray the frequency dimension is that of a 1-D DataArray ``f``,
+    else ``"frequency"``, else the last; the relabelling function turns a
+    :class:`ComfortArray` of the remaining shape into a DataArray with the
+    remaining dimensions, the coordinates not on the frequency dimension and
+    the ComfortArray's attrs.
+    """
+    xr = sys.modules.get("xarray")  # a DataArray implies xarray is imported
+    if xr is None or not isinstance(psd, xr.DataArray):
+        return psd, lambda r: r
+    f_dims = getattr(f, "dims", ())
+    if len(f_dims) == 1 and f_dims[0] in psd.dims:
+        fdim = f_dims[0]
+    elif "frequency" in psd.dims:
+        fdim = "frequency"
+    elif psd.ndim:
+        fdim = psd.dims[-1]
+    else:
+        return psd, lambda r: r  # 0-d: as_psd reports it
+    moved = psd.transpose(..., fdim)
+    dims = moved.dims[:-1]
+    coords = {k: c for k, c in moved.coords.items() if fdim not in c.dims}
+
+    def relabel(r: ComfortArray) -> Any:
+        return xr.DataArray(
+            np.asarray(r), dims=dims, coords=coords, attrs=dict(r.attrs), name="weighted_rms"
+        )
+
+    return moved.values, relabel

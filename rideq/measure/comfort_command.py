@@ -14,6 +14,8 @@ nothing of files.
 from __future__ import annotations
 
 import argparse
+import datetime
+import shlex
 import sys
 from pathlib import Path
 from typing import TextIO
@@ -30,8 +32,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser(
         "comfort",
         help="comfort indices (N_MV, Wz, weighted r.m.s.) of a measured time series",
-        description="Evaluate floor acceleration time series (CSV: time_s,az_m_s2[,ay_m_s2,"
-        "ax_m_s2] + optional TOML sidecar) with EN 12299, ISO 2631 and Sperling Wz.",
+        description="Evaluate floor acceleration time series (CSV: time_s and any of az_m_s2, "
+        "ay_m_s2, ax_m_s2, + optional TOML sidecar) with EN 12299, ISO 2631 and Sperling Wz; "
+        "an index computed from fewer than three axes is labelled, e.g. 'N_MV (y only)'.",
     )
     p.add_argument("measurement", metavar="MEAS.csv", help="time-series CSV (docs/design.md §5)")
     p.add_argument(
@@ -73,6 +76,20 @@ def _write_netcdf(ds, out: Path) -> None:
         raise InputError(f"--out: cannot write {out} ({exc})") from None
 
 
+def _command_line(args: argparse.Namespace) -> str:
+    """The ``rideq comfort`` command line equivalent to ``args`` (defaults written out)."""
+    argv = ["rideq", "comfort", str(args.measurement)]
+    if args.meta is not None:
+        argv += ["--meta", str(args.meta)]
+    argv += ["--standard", str(args.standard)]
+    if getattr(args, "parameter_set", None) is not None:
+        argv += ["--parameter-set", str(args.parameter_set)]
+    argv += ["--fmax", f"{getattr(args, 'fmax', 80.0):g}"]
+    if args.out:
+        argv += ["--out", str(args.out)]
+    return shlex.join(argv)
+
+
 def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
     """Run ``rideq comfort``; returns the exit code (0).
 
@@ -110,10 +127,14 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
     for line in result.summary_lines():
         print(line, file=out_stream)
     if args.out:
+        version = str(getattr(sys.modules.get("rideq"), "__version__", "unknown"))
         ds = result.to_dataset()
+        ds.attrs["title"] = f"rideq comfort: {series.path.name}, {ds.attrs['title']}"
         ds.attrs["measurement"] = str(series.path)
         ds.attrs.update({f"meta_{k}": v for k, v in series.meta.as_attrs().items()})
-        ds.attrs["rideq_version"] = str(getattr(sys.modules.get("rideq"), "__version__", "unknown"))
+        ds.attrs["rideq_version"] = version
+        now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+        ds.attrs["history"] = f"{now} rideq {version}: {_command_line(args)}"
         _write_netcdf(ds, Path(args.out))
         print(f"wrote {args.out}", file=out_stream)
     return 0

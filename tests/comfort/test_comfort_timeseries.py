@@ -161,7 +161,8 @@ def test_dataset_variables_have_units():
         ({"z": np.zeros(100 * 100)}, 100.0, "too low for the weighting band"),
         ({"z": np.r_[np.zeros(2000), np.nan]}, 200.0, "not finite"),
         ({"z": np.zeros(2000), "y": np.zeros(1999)}, 200.0, "equal lengths"),
-        ({"y": np.zeros(2000)}, 200.0, "vertical"),
+        ({}, 200.0, "no acceleration channel"),
+        ({"z": None, "y": None}, 200.0, "no acceleration channel"),
         ({"z": np.zeros(2000), "w": np.zeros(2000)}, 200.0, "unknown direction"),
     ],
 )
@@ -175,3 +176,64 @@ def test_lower_fmax_allows_slow_sampling():
     x = _synthesise(fs, 20.0, _floor_psd, seed=5)
     res = rc.evaluate_series({"z": x}, fs, fmax=40.0)
     assert res.bands["z"].nominal[-1] == 40.0
+
+
+def _wd_closed_form(f):
+    """|Wd(j2πf)| from ISO 2631-1:1997 Annex A (f1 0.4, f2 100, f3 = f4 = 2 Hz, Q4 0.63)."""
+    s = 2j * np.pi * np.asarray(f, dtype=float)
+    w1, w2, w4 = 2 * np.pi * 0.4, 2 * np.pi * 100.0, 2 * np.pi * 2.0
+    q = 1 / np.sqrt(2)
+    h_h = s**2 / (s**2 + w1 * s / q + w1**2)
+    h_l = w2**2 / (s**2 + w2 * s / q + w2**2)
+    h_t = (1 + s / w4) / (1 + s / (0.63 * w4) + (s / w4) ** 2)
+    return np.abs(h_h * h_l * h_t)
+
+
+def _sperling_lateral_closed_form(f, amp):
+    """Sperling Wz of sines: (Σ (1.25·B_v(f)·A[cm/s²])²)^0.15 (Sperling & Betzhold 1956)."""
+    f = np.asarray(f, dtype=float)
+    num = 1.911 * f**2 + (0.25 * f**2) ** 2
+    den = (1 - 0.277 * f**2) ** 2 + (1.563 * f - 0.0368 * f**3) ** 2
+    b_v = 0.588 * np.sqrt(num / den)
+    return float(np.sum((1.25 * b_v * 100 * np.asarray(amp)) ** 2) ** 0.15)
+
+
+def test_lateral_only_record_gives_wd_rms_sperling_y_and_labelled_n_mv():
+    """A y-only record (no z): Wd r.m.s., Sperling lateral and N_MV (y only) from closed forms."""
+    fs, duration = 200.0, 300.0
+    t = np.arange(int(fs * duration)) / fs
+    freqs, amps = np.array([1.0, 4.0]), np.array([0.3, 0.1])  # whole periods in 5 s and 300 s
+    ay = 0.02 + (amps[:, None] * np.sin(2 * np.pi * freqs[:, None] * t)).sum(axis=0)
+    res = rc.evaluate_series({"y": ay}, fs)
+    a_w = float(np.sqrt(np.sum((_wd_closed_form(freqs) * amps) ** 2 / 2)))
+    # start-up transient of the 0.4-Hz high-pass (decay rate ζω1 = 1.78 1/s) holds about
+    # A²/(4ζω1) ≈ 0.14·A² s of energy: < 0.1 % of the mean square over 300 s
+    assert res.weighted_rms["y"] == pytest.approx(a_w, rel=1e-3)
+    assert res.rms["y"] == pytest.approx(np.sqrt(np.sum(amps**2) / 2), rel=1e-9)
+    assert res.missing == ("x", "z") and res.weighting == {"y": "Wd"}
+    assert res.n_mv_label == "N_MV (y only)"
+    assert res.n_mv[0] == pytest.approx(6 * a_w, rel=1e-3)
+    assert res.n_mv_stationary == pytest.approx(6 * a_w, rel=1e-3)
+    assert res.vibration_total == pytest.approx(a_w, rel=1e-3)
+    assert set(res.wz) == {"lateral"}
+    # periodogram lines fall on the sines (whole periods): the spectral Wz is exact
+    assert res.wz["lateral"] == pytest.approx(_sperling_lateral_closed_form(freqs, amps), rel=1e-9)
+    text = "\n".join(res.summary_lines())
+    assert "N_MV (y only), P95 of 5-s r.m.s., zone 1" in text
+    assert "N_MV (y only), stationary r.m.s." in text
+    assert "Sperling Wz lateral" in text and "vertical" not in text
+    assert "a_v (k = 1; y only)" in text
+    ds = res.to_dataset()
+    assert list(ds["direction"].values) == ["y"]
+    assert ds["n_mv"].attrs["missing_directions"] == "x,z"
+    assert "N_MV (y only)" in ds["n_mv"].attrs["long_name"]
+
+
+def test_full_record_n_mv_label_has_no_axis_note():
+    fs = 200.0
+    x = _synthesise(fs, 12.0, _floor_psd, seed=6)
+    res = rc.evaluate_series({"z": x, "y": 0.5 * x, "x": 0.2 * x}, fs)
+    assert res.missing == () and res.n_mv_label == "N_MV"
+    assert "N_MV, P95 of 5-s r.m.s., zone 1" in "\n".join(res.summary_lines())
+    total = np.sqrt(sum(v**2 for v in res.weighted_rms.values()))
+    assert res.vibration_total == pytest.approx(total)

@@ -235,7 +235,43 @@ def test_weighted_rms_accepts_dataarray():
     da = xr.DataArray(np.stack([_psd(f), 2 * _psd(f)]), dims=("speed", "frequency"))
     out = rc.weighted_rms(f, da, "Wd")
     np.testing.assert_allclose(out, rc.weighted_rms(f, da.values, "Wd"))
-    assert out[1] == pytest.approx(np.sqrt(2) * out[0], rel=1e-12)
+    assert float(out[1]) == pytest.approx(np.sqrt(2) * float(out[0]), rel=1e-12)
+
+
+def test_weighted_rms_keeps_dataarray_labels_except_frequency():
+    """Dims and coords survive (frequency dropped), whichever axis frequency is on."""
+    xr = pytest.importorskip("xarray")
+    f = np.arange(0.1, 80.0, 0.05)
+    scale = np.array([[1.0, 4.0, 9.0], [16.0, 25.0, 36.0]])  # PSD scale → r.m.s. √scale
+    da = xr.DataArray(
+        scale[:, None, :] * _psd(f)[None, :, None],
+        dims=("speed", "frequency", "location"),
+        coords={
+            "speed": [50.0, 60.0],
+            "speed_kmh": ("speed", [180.0, 216.0]),
+            "frequency": f,
+            "location": ["front", "centre", "rear"],
+            "f_line_index": ("frequency", np.arange(f.size)),
+        },
+    )
+    ref = float(rc.weighted_rms(f, _psd(f), "Wd"))
+    for grid in (da.frequency, f):
+        out = rc.weighted_rms(grid, da, "Wd")
+        assert isinstance(out, xr.DataArray)
+        assert out.dims == ("speed", "location")
+        assert list(out["location"].values) == ["front", "centre", "rear"]
+        np.testing.assert_array_equal(out["speed_kmh"].values, [180.0, 216.0])
+        assert "frequency" not in out.coords and "f_line_index" not in out.coords
+        np.testing.assert_allclose(out.values, np.sqrt(scale) * ref, rtol=1e-12)
+        assert out.attrs["units"] == "m s-2" and out.attrs["weighting"] == "Wd"
+    # frequency dim found through f's own dimension name
+    renamed = da.rename(frequency="freq")
+    out = rc.weighted_rms(renamed.freq, renamed, "Wd")
+    assert out.dims == ("speed", "location")
+    np.testing.assert_allclose(out.values, np.sqrt(scale) * ref, rtol=1e-12)
+    out = rc.weighted_rms(f, da.sel(speed=50.0, location="rear"), "Wd")
+    assert out.dims == () and float(out["speed_kmh"]) == 180.0
+    assert float(out) == pytest.approx(3.0 * ref, rel=1e-12)
 
 
 def test_weighted_rms_band_limits():

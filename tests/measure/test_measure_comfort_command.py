@@ -1,11 +1,14 @@
 """``rideq comfort`` through add_parser/run, on tiny synthetic files."""
 
 import argparse
+import datetime
 import io
+import shlex
 
 import numpy as np
 import pytest
 
+import rideq
 import rideq.comfort as rc
 from rideq.errors import InputError
 from rideq.measure import comfort_command as command
@@ -48,8 +51,8 @@ def test_prints_indices_and_writes_dataset(tmp_path):
     assert args.func(args, stream=buf) == 0
     text = buf.getvalue()
     for key in (
-        "N_MV (P95 of 5-s r.m.s.)",
-        "N_MV (stationary r.m.s.)",
+        "N_MV (y, z only), P95 of 5-s r.m.s.",
+        "N_MV (y, z only), stationary r.m.s.",
         "Sperling Wz vertical",
         "Sperling Wz lateral",
         "weighted_rms",
@@ -65,7 +68,53 @@ def test_prints_indices_and_writes_dataset(tmp_path):
         assert ds.attrs["meta_vehicle"] == "shinkansen100"
         assert ds.attrs["standard"] == "EN 12299"
         assert ds["n_mv"].attrs["n_mv_basis"].startswith("P95")
+        # CF global attributes: the convention, a title naming the file, a history line
+        assert ds.attrs["Conventions"] == "CF-1.10"
+        assert "run.csv" in ds.attrs["title"]
+        stamp, _, rest = ds.attrs["history"].partition(" ")
+        when = datetime.datetime.strptime(stamp, "%Y-%m-%dT%H:%M:%SZ")
+        now = datetime.datetime.now(datetime.UTC).replace(tzinfo=None)
+        assert abs((now - when).total_seconds()) < 600
+        assert rest.startswith(f"rideq {rideq.__version__}: rideq comfort ")
+        replay = _parser().parse_args(shlex.split(rest.partition(": ")[2])[1:])
+        assert replay.measurement == str(csv) and replay.out == str(out)
+        assert replay.standard == "EN 12299" and replay.fmax == 80.0
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_lateral_only_record_gives_wd_sperling_and_n_mv_y_only(tmp_path):
+    """A CSV with ay only: indices of y, N_MV labelled (y only), values from closed forms."""
+    xr = pytest.importorskip("xarray")
+    fs, duration, amp = 200.0, 60.0, 0.25
+    t = np.arange(int(fs * duration)) / fs
+    csv = tmp_path / "lat.csv"
+    np.savetxt(
+        csv,
+        np.column_stack([t, amp * np.sin(2 * np.pi * 1.0 * t)]),
+        delimiter=",",
+        comments="",
+        header="time_s,ay_m_s2",
+        fmt="%.9f",
+    )
+    out = tmp_path / "lat.nc"
+    args = _parser().parse_args(["comfort", str(csv), "--out", str(out)])
+    buf = io.StringIO()
+    assert command.run(args, stream=buf) == 0
+    text = buf.getvalue()
+    assert "required" not in text
+    assert "N_MV (y only), P95 of 5-s r.m.s." in text and "Sperling Wz lateral" in text
+    assert "Sperling Wz vertical" not in text and "missing x, z" in text
+    # |Wd(1 Hz)| = 1.011 (ISO 2631-1:1997 Table 3, w_d = 1011/1000); 1-s start-up transient
+    # of the 0.4-Hz high-pass in a 60-s record: < 0.5 % on the r.m.s.
+    a_w = 1.011 * amp / np.sqrt(2)
+    b_h = 1.25 * 0.588 * np.sqrt((1.911 + 0.0625) / ((1 - 0.277) ** 2 + (1.563 - 0.0368) ** 2))
+    wz = (b_h * 100 * amp) ** 0.3  # Sperling, one sine of amplitude amp [cm/s²] at 1 Hz
+    with xr.open_dataset(out) as ds:
+        assert list(ds["direction"].values) == ["y"]
+        assert float(ds["weighted_rms"].sel(direction="y")) == pytest.approx(a_w, rel=5e-3)
+        assert float(ds["n_mv"][0]) == pytest.approx(6 * a_w, rel=5e-3)
+        assert "N_MV (y only)" in ds["n_mv"].attrs["long_name"]
+        assert float(ds["wz"].sel(direction="y")) == pytest.approx(wz, rel=1e-6)
 
 
 def test_iso_standard_and_parameter_set(tmp_path):
