@@ -393,6 +393,8 @@ def _track_section(track) -> str:
         ),
         _para("Source: " + track.source),
     ]
+    if track.path:  # the file the user gave (a rebuilt track keeps its origin)
+        parts.append(_para("File: " + str(track.path)))
     if track.assumption:
         parts.append(_para("Assumptions: " + track.assumption))
     rows = []

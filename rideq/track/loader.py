@@ -55,11 +55,13 @@ the tabulated range and whose confidence is ``"U"``.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import os
 import re
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -721,8 +723,34 @@ def track_definition(track: TrackSpectrum) -> dict | None:
     }
 
 
+def _user_paths(main: Path, folder: Path, origin: Path) -> Callable[[str], str]:
+    """A function writing the temporary ``main`` file and its ``folder`` as ``origin``'s.
+
+    Longest first: the main file's path, then the folder (tables beside it), in
+    both the given and the resolved spelling of the temporary paths.
+    """
+    beside = "" if origin.parent == Path(".") else str(origin.parent) + os.sep
+    pairs = []
+    for m, d in ((main, folder), (main.resolve(), folder.resolve())):
+        pairs += [(str(m), str(origin)), (str(d) + os.sep, beside)]
+    pairs.sort(key=lambda p: -len(p[0]))
+
+    def user(text: str) -> str:
+        for old, new in pairs:
+            text = text.replace(old, new)
+        return text
+
+    return user
+
+
 def track_from_definition(doc) -> TrackSpectrum:
     """Rebuild a track from :func:`track_definition` output.
+
+    The stored text is loaded from a temporary folder, and every provenance
+    string that names a file (the track's ``source``, each component's
+    ``source`` and ``parameters["file"]``) is written back in terms of the file
+    the user gave (``origin``, or the stored file name), so a report never
+    names the temporary folder.
 
     Raises
     ------
@@ -757,13 +785,24 @@ def track_from_definition(doc) -> TrackSpectrum:
                 f"stored track definition of {doc['name']!r}: "
                 + str(exc).replace(str(main), doc["file"])
             ) from None
+        origin = doc.get("origin") if isinstance(doc.get("origin"), str) else doc["file"]
+        user = _user_paths(main, folder, Path(origin))
     factor = float(doc.get("factor", 1.0))
     limits = doc.get("wavelength_limits") or trk.wavelength_limits
+    components = {
+        k: dataclasses.replace(
+            c,
+            source=user(c.source),
+            parameters={n: (user(v) if isinstance(v, str) else v) for n, v in c.parameters.items()},
+        )
+        for k in trk.types
+        for c in (trk.component(k),)
+    }
     return TrackSpectrum(
         name=doc["name"],
-        title=trk.title,
-        source=trk.source,
-        components={k: trk.component(k) for k in trk.types},
+        title=user(trk.title),
+        source=user(trk.source),
+        components=components,
         wavelength_limits=tuple(limits),
         factor=factor,
         assumption=trk.assumption,

@@ -203,3 +203,39 @@ def test_svg_psd_map_is_small(tmp_path, default_sweep):
 
     path = F.save_figure(F.psd_map(default_sweep, "centre"), tmp_path / "map.svg")
     assert path.stat().st_size < 400_000  # the dense image is rasterised inside the SVG
+
+
+@pytest.mark.parametrize("kind", ["csv", "toml"])
+def test_report_names_the_users_track_file_never_a_temporary_folder(tmp_path, kind):
+    """A user track file (bare CSV, or TOML naming a table beside it): the report, made from
+    the sweep file as ``rideq report`` does, shows that file and no rideq-track-… folder."""
+    import tempfile
+    from html import unescape
+
+    folder = tmp_path / "my data"
+    (folder / "tables").mkdir(parents=True)
+    table = "# mine\nwavenumber_rad_m,psd_m2_per_rad_m\n0.01,1e-4\n0.1,1e-6\n1,1e-8\n10,1e-10\n"
+    if kind == "csv":
+        user = folder / "my_track.csv"
+        user.write_text(table, encoding="utf-8")
+    else:
+        (folder / "tables" / "v.csv").write_text(table, encoding="utf-8")
+        user = folder / "my_track.toml"
+        user.write_text(
+            'name = "mine"\ntitle = "my track"\nmodel = "tabulated"\nsource = "own survey"\n'
+            '[vertical]\nfile = "tables/v.csv"\nconfidence = "U"\nsource = "own survey"\n',
+            encoding="utf-8",
+        )
+    ds = rideq.sweep(
+        "shinkansen100", str(user), speed_kmh=[100.0, 200.0], frequency=np.linspace(0.1, 40, 200)
+    )
+    nc = tmp_path / "s.nc"
+    ds.to_netcdf(nc)
+    import xarray as xr
+
+    with xr.open_dataset(nc) as back:
+        text = unescape(sweep_report(back.load()))
+    assert f"File: {user}" in text
+    assert "rideq-track-" not in text
+    # the only paths under the temporary folder are the test's own (the user's files)
+    assert tempfile.gettempdir() not in text.replace(str(tmp_path), "")

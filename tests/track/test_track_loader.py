@@ -212,6 +212,49 @@ def test_tabulated_toml_with_relative_paths_and_angle(tmp_path):
     assert trk.spatial("vertical", TWO_PI * 0.01) == pytest.approx(1e-3 / TWO_PI)
 
 
+def _strings(trk):
+    """Provenance words of a track; table files as the file they name from the working folder."""
+    out = [trk.source, trk.title, str(trk.path)]
+    for kind in trk.types:
+        c = trk.component(kind)
+        out += [c.source, str(Path(c.parameters["file"]).resolve()), c.parameters["points"]]
+    return out
+
+
+@pytest.mark.parametrize("relative", [False, True])
+def test_rebuilt_track_names_the_users_files_not_its_temporary_folder(
+    tmp_path, monkeypatch, relative
+):
+    """Stored and rebuilt (as a report does), a track names the files the user gave."""
+    import json
+
+    from rideq.track.loader import track_definition, track_from_definition
+
+    sub = tmp_path / "tables"
+    sub.mkdir()
+    write_csv(sub / "v.csv", "wavenumber_rad_m,psd_m2_per_rad_m", [(0.1, 1e-4), (1.0, 1e-7)])
+    toml = tmp_path / "mine.toml"
+    toml.write_text(
+        'title = "mine"\nmodel = "tabulated"\nsource = "test"\n'
+        '[vertical]\nfile = "tables/v.csv"\nconfidence = "U"\n',
+        encoding="utf-8",
+    )
+    bare = write_csv(
+        tmp_path / "bare.csv", "wavenumber_rad_m,psd_m2_per_rad_m", [(0.1, 1e-4), (2.0, 1e-8)]
+    )
+    if relative:  # the user typed a path relative to the working folder
+        monkeypatch.chdir(tmp_path)
+        toml, bare = Path("mine.toml"), Path("bare.csv")
+    for given in (toml, bare):
+        trk = load_track(given)
+        back = track_from_definition(json.loads(json.dumps(track_definition(trk))))
+        assert _strings(back) == _strings(trk)  # the same words as the track loaded directly
+        assert not any("rideq-track-" in str(t) for t in _strings(back))
+        O = [0.3]
+        np.testing.assert_array_equal(back.spatial("vertical", O), trk.spatial("vertical", O))
+    assert str(bare) in back.source
+
+
 def test_tabulated_toml_missing_csv(tmp_path):
     toml = tmp_path / "mine.toml"
     toml.write_text(
