@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FIGURE_FORMATS",
+    "MIN_FONT_PT",
     "comfort_vs_speed",
     "default_psd_speeds",
     "psd_at_speeds",
@@ -308,6 +309,14 @@ def _shade_unstable(ax, ds: xr.Dataset) -> None:
         ax.axvspan(v - step / 2, v + step / 2, color="0.85", zorder=0, lw=0)
 
 
+#: Smallest font of a figure meant for the report [pt]; the report page is 1100 px wide and
+#: embeds figures at 110 dpi, so a figure up to 10 in wide is shown at full size.
+MIN_FONT_PT = 8.0
+_REPORT_WIDTH_IN = 10.0
+_MODE_TEXT = "#333333"  # mode labels: dark grey on a white box, readable on any colour
+_WHITE_BOX = {"facecolor": "white", "edgecolor": "none", "alpha": 0.75, "pad": 0.6}
+
+
 # --------------------------------------------------------------------------- PSD map
 MAX_FAN_LINES = 60
 """Most geometric-filter zero lines drawn per family on the PSD map."""
@@ -471,6 +480,7 @@ def psd_map(
                 mec="#ff8c00",
                 ms=8,
                 mew=1.6,
+                zorder=6,  # above the mode labels' white boxes
                 label="critical velocity (max. bogie-base excitation)" if first else None,
             )
             ax.annotate(
@@ -478,8 +488,10 @@ def psd_map(
                 (r.speed_kmh, r.frequency_hz),
                 textcoords="offset points",
                 xytext=(4, 4),
-                color="w",
-                fontsize=7,
+                color=_MODE_TEXT,
+                fontsize=MIN_FONT_PT,
+                bbox=_WHITE_BOX,
+                zorder=7,
             )
             if first:
                 handles.append(ln)
@@ -500,8 +512,10 @@ def psd_map(
                 xytext=(-3, 2),
                 ha="right",
                 va="bottom",
-                color="#ffb347",
-                fontsize=7,
+                color=_MODE_TEXT,
+                fontsize=MIN_FONT_PT,
+                bbox=_WHITE_BOX,
+                zorder=4,
             )
         hunt = table[
             (table.condition == "hunting") & (table.speed_kmh >= vlo) & (table.speed_kmh <= vhi)
@@ -511,13 +525,13 @@ def psd_map(
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("frequency [Hz]")
     ax.set_title(
-        f"{ds.attrs.get('vehicle', '')} on {ds.attrs.get('track', '')}: "
+        f"{_tx(ds.attrs.get('vehicle', ''))} on {_tx(ds.attrs.get('track', ''))}: "
         f"{_DIRECTION_WORD.get(d, d)} PSD at {_tx(loc)}"
     )
     if handles:
         ax.legend(
             handles=handles,
-            fontsize=7,
+            fontsize=MIN_FONT_PT,
             loc="upper left",
             facecolor="0.2",
             framealpha=0.8,
@@ -528,6 +542,9 @@ def psd_map(
 
 
 # --------------------------------------------------------------------------- PSDs
+_PSD_DECADES = 6.0  # PSD panels: from 3 × the row's maximum down by this many decades
+
+
 def psd_at_speeds(
     ds: xr.Dataset,
     speeds_kmh: Sequence[float] | None = None,
@@ -547,14 +564,20 @@ def psd_at_speeds(
     locations, directions : panels (default all of the sweep)
     fmin, fmax : frequency band [Hz] (default :func:`response_band`); the axes are
         logarithmic in frequency and PSD
-    vehicle : vehicle whose carbody-mode frequencies (grey dotted lines) and
-        wheelbase-filter zeros f = (n + ½)V/(2 l_w) (triangles in each speed's
-        colour, seed 002 eq. 16) are marked (default :func:`sweep_vehicle`)
+    vehicle : vehicle whose carbody-mode frequencies (grey dotted lines, named in
+        the first panel of each row) and wheelbase-filter zeros f = (n + ½)V/(2 l_w)
+        (triangles on the top frame in each speed's colour, seed 002 eq. 16) are
+        marked (default :func:`sweep_vehicle`)
 
     Returns
     -------
     matplotlib.figure.Figure
-        One legend for the whole figure.
+        One row per direction sharing its PSD limits (3 × the row's maximum down
+        by six decades), one column per location, one legend for the whole
+        figure; at most 10 in wide (shown unscaled in the report) for up to four
+        locations, no text below :data:`MIN_FONT_PT`.  A curve stops where the
+        track input stops (PSD = 0 outside the spectrum's wavelength band at that
+        speed): no line is drawn down to the axis there.
     """
     speeds = default_psd_speeds(ds) if speeds_kmh is None else [float(v) for v in speeds_kmh]
     idx = [_speed_index(ds, v) for v in speeds]
@@ -581,25 +604,34 @@ def psd_at_speeds(
         veh = load_vehicle(vehicle)
     modes = _carbody_mode_marks(veh, hi)
     lw = float(veh.params["lw"]) if veh is not None and "lw" in veh.params else None
+    width = max(5.0, 2.3 * len(locs) + 1.0)
+    if len(locs) <= 4:
+        width = min(width, _REPORT_WIDTH_IN)
     fig, axes = _figure(
         len(dirs),
         len(locs),
-        figsize=(3.6 * len(locs) + 1, 3.1 * len(dirs) + 0.5),
+        figsize=(width, 2.7 * len(dirs) + 0.9),
         squeeze=False,
         sharex=True,
+        sharey="row",
     )
     ok = _stable(ds)
+    shown = [i for i in idx if ok[i]]
     handles: dict[str, object] = {}
     for a, d in enumerate(dirs):
+        row = ds.psd.sel(direction=d, location=locs).values[np.array(shown, dtype=int)]
+        row = row[..., sel]
+        row_top = float(np.nanmax(row)) if row.size and np.nanmax(row) > 0 else None
         for b, loc in enumerate(locs):
             ax = axes[a, b]
             for k, (i, v) in enumerate(zip(idx, speeds, strict=True)):
                 if not ok[i]:
                     continue
+                p = ds.psd.sel(location=loc, direction=d).values[i, sel]
                 (ln,) = ax.loglog(
                     f[sel],
-                    ds.psd.sel(location=loc, direction=d).values[i, sel],
-                    lw=0.9,
+                    np.where(p > 0, p, np.nan),  # no input: the curve stops, no drop line
+                    lw=1.0,
                     color=f"C{k}",
                     label=f"{v:g} km/h",
                 )
@@ -610,51 +642,70 @@ def psd_at_speeds(
                     if zeros.size:
                         (tri,) = ax.plot(
                             zeros,
-                            np.full(zeros.size, 0.97),
+                            np.ones(zeros.size),
                             "v",
                             color=f"C{k}",
-                            ms=4,
+                            ms=5,
                             transform=ax.get_xaxis_transform(),
+                            clip_on=False,  # on the frame: a mark, not a data point
                             label="_wheelbase",
                         )
-                        handles.setdefault("wheelbase-filter zeros (▼, per speed)", tri)
-            for name, fm in modes:
-                if d == "z" and name in ("lateral", "roll", "yaw"):
-                    continue
-                if d == "y" and name in ("bounce", "pitch"):
-                    continue
-                mline = ax.axvline(fm, color="0.45", lw=0.7, ls=":", label="_mode")
+                        handles.setdefault("wheelbase-filter zeros ▼", tri)
+            named = [
+                (name, fm)
+                for name, fm in modes
+                if not (d == "z" and name in ("lateral", "roll", "yaw"))
+                and not (d == "y" and name in ("bounce", "pitch"))
+            ]
+            for _name, fm in named:
+                mline = ax.axvline(fm, color="0.45", lw=0.8, ls=":", label="_mode")
                 handles.setdefault("carbody modes (dotted)", mline)
-                if a == 0 and b == 0 or (b == 0 and d != dirs[0]):
-                    ax.text(fm, 0.03, f" {name}", rotation=90, fontsize=6.5, color="0.35",
-                            transform=ax.get_xaxis_transform(), va="bottom", ha="center")
-            ax.set_title(f"{_tx(loc)}, {_DIRECTION_WORD.get(d, d)}", fontsize=9)
+            if b == 0:
+                spots = _spread_labels([fm for _, fm in named], min_ratio=1.25)
+                for (name, _fm), x in zip(named, spots, strict=True):
+                    ax.text(
+                        x,
+                        0.03,
+                        f" {name}",
+                        rotation=90,
+                        fontsize=MIN_FONT_PT,
+                        color=_MODE_TEXT,
+                        transform=ax.get_xaxis_transform(),
+                        va="bottom",
+                        ha="center",
+                        bbox=_WHITE_BOX,
+                    )
+            ax.set_title(f"{_tx(loc)}, {_DIRECTION_WORD.get(d, d)}", fontsize=9, pad=6)
             ax.grid(True, which="both", alpha=0.25)
+            ax.tick_params(labelsize=MIN_FONT_PT)
             ax.set_xlim(lo, hi)
             if b == 0:
-                ax.set_ylabel("PSD [(m/s²)²/Hz]")
+                ax.set_ylabel("PSD [(m/s²)²/Hz]", fontsize=MIN_FONT_PT + 1)
             if a == len(dirs) - 1:
-                ax.set_xlabel("frequency [Hz]")
-            vals = ds.psd.sel(location=loc, direction=d).values[np.array(idx)[ok[idx]]][:, sel]
-            if vals.size and np.nanmax(vals) > 0:
-                top = float(np.nanmax(vals))
-                ax.set_ylim(top * 1e-6, top * 3)
+                ax.set_xlabel("frequency [Hz]", fontsize=MIN_FONT_PT + 1)
+            if row_top is not None:
+                ax.set_ylim(row_top * 3 * 10**-_PSD_DECADES, row_top * 3)
+    ncol = max(1, min(len(handles), 3 if width < 8 else 5))
+    handles = dict(sorted(handles.items(), key=lambda kv: not kv[0].endswith("km/h")))
     if handles:
         fig.legend(
             list(handles.values()),
             list(handles.keys()),
             loc="upper center",
-            ncol=min(len(handles), 5),
-            fontsize=8,
+            ncol=ncol,
+            fontsize=MIN_FONT_PT,
             frameon=False,
         )
     skipped = [v for i, v in zip(idx, speeds, strict=True) if not ok[i]]
     if skipped:
         fig.text(
-            0.01, 0.005, "unstable, not shown: " + ", ".join(f"{v:g}" for v in skipped) + " km/h",
-            fontsize=8,
+            0.01,
+            0.005,
+            "unstable, not shown: " + ", ".join(f"{v:g}" for v in skipped) + " km/h",
+            fontsize=MIN_FONT_PT,
         )
-    fig.tight_layout(rect=(0, 0.02, 1, 0.93))
+    legend_in = 0.1 + 0.2 * -(-len(handles) // ncol)  # rows of 8-pt legend entries [in]
+    fig.tight_layout(rect=(0, 0.03 if skipped else 0.0, 1, 1 - legend_in / fig.get_figheight()))
     return fig
 
 

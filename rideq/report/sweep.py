@@ -414,6 +414,50 @@ def _track_section(track) -> str:
     return "".join(parts)
 
 
+_MAP_MARKS = (  # legend label of psd_map (start) -> what the caption says of it
+    ("wheelbase filter zeros", "white dashed: wheelbase-filter zeros"),
+    ("bogie-base zeros, symmetric", "white dotted: bogie-base zeros (symmetric response)"),
+    ("bogie-base zeros, antisymmetric", "grey dotted: bogie-base zeros (antisymmetric response)"),
+    (
+        "critical velocity",
+        "orange circles on orange lines: critical velocities (maximal bogie-base excitation) "
+        "of the carbody modes, at the mode frequencies (dotted, labelled)",
+    ),
+    ("hunting speed", "red: hunting speed"),
+)
+
+
+def psd_map_caption(fig, direction: str) -> str:
+    """The caption of a :func:`~rideq.report.figures.psd_map` figure: the marks it draws.
+
+    Read from the figure itself (its legend entries and its grey cells), so the
+    caption names exactly what is drawn and nothing else.
+    """
+    ax = fig.axes[0]
+    legend = ax.get_legend()
+    labels = [t.get_text() for t in legend.get_texts()] if legend is not None else []
+    said = [text for key, text in _MAP_MARKS if any(lab.startswith(key) for lab in labels)]
+    word = {"z": "vertical", "y": "lateral", "x": "longitudinal"}.get(direction, direction)
+    if not any(lab.startswith("critical velocity") for lab in labels):
+        said.append(
+            f"no carbody mode with a {word} shape has its maximal bogie-base excitation "
+            "inside the map"
+        )
+    grey = any(
+        np.ma.getmaskarray(c.get_array()).any() or np.isnan(np.ma.filled(c.get_array(), 0)).any()
+        for c in ax.collections
+        if c.get_array() is not None
+    )
+    if grey:
+        said.append("grey: no input (outside the track spectrum's band) or an unstable speed")
+    title = ax.get_title().split(": ", 1)[-1]
+    return (
+        f"{title[:1].upper()}{title[1:]} over speed and (logarithmic) frequency; "
+        + "; ".join(said)
+        + "."
+    )
+
+
 def _img(name: str, uri: str, caption: str) -> str:
     return (
         f"<figure id='fig-{escape(name)}'><img alt='{escape(name)}' src='{uri}' "
@@ -675,23 +719,18 @@ def sweep_report(
     none = _para("No stable speed that passed its accuracy check: nothing to show.", "warn")
     maps = psds = iso = frf = comfort = third = comfort_tab = third_tab = none
     if worst is not None:
-        maps = "".join(
-            embed(
-                f"psd_map_{d}",
-                F.psd_map(ds, None, d, vehicle=veh, table=table, fmax=fmax_map),
-                f"{d} PSD at the carbody centre over speed and (logarithmic) frequency; white "
-                "dashed: wheelbase-filter zeros, white dotted: bogie-base zeros, orange circles "
-                "and lines: critical velocities (maximal bogie-base excitation) of the carbody "
-                "modes, red: hunting speed, grey: no input or unstable.",
-            )
-            for d in dirs
-        )
+        maps = ""
+        for d in dirs:
+            fig = F.psd_map(ds, None, d, vehicle=veh, table=table, fmax=fmax_map)
+            maps += embed(f"psd_map_{d}", fig, psd_map_caption(fig, d))
         psds = embed(
             "psd_speeds",
             F.psd_at_speeds(ds, psd_speeds_kmh, locations, vehicle=veh),
-            "Acceleration PSDs at the chosen speeds, per location and direction, over the "
-            "response band; dotted: carbody-mode frequencies, triangles: wheelbase-filter "
-            "zeros at each speed.",
+            "Acceleration PSDs at the chosen speeds over the response band: one row per "
+            "direction (one PSD scale per row), one column per location; dotted: carbody-mode "
+            "frequencies, triangles on the top frame: wheelbase-filter zeros at each speed (in "
+            "its colour); a curve ends where the track input ends (outside the spectrum's "
+            "wavelength band at that speed).",
         )
         iso = embed(
             "psd_iso2631",
@@ -722,9 +761,10 @@ def sweep_report(
             comfort = embed(
                 "comfort",
                 F.comfort_vs_speed(ds, locations),
-                f"{n_mv_label(ds)} (EN 12299 formula, P95), Sperling Wz and the weighted "
-                "r.m.s. against speed over the comfort-scale bands (the weighted r.m.s. bands "
-                "are the EN 12299 scale per axis, a_w = N/6); grey: unstable speeds.",
+                f"{n_mv_label(ds)} (EN 12299 formula, P95, one line per location) over the "
+                "EN 12299 N_MV scale bands, Sperling Wz over the Sperling scale bands, and the "
+                "per-axis weighted r.m.s. on its own axis (no scale: EN 12299 grades N_MV, "
+                "not an axis) against speed; grey: unstable speeds.",
             )
             comfort_tab = _comfort_table(ds)
         else:

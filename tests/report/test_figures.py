@@ -60,7 +60,10 @@ def test_psd_at_speeds_panels_and_lines(default_sweep):
     ref = default_sweep.psd.sel(location="centre", direction="z").isel(speed=15)
     keep = np.isin(default_sweep.frequency.values, x)
     assert keep.sum() == x.size > 1000
-    np.testing.assert_allclose(y, ref.values[keep])
+    want = ref.values[keep]
+    # the PSD as computed; no input (PSD 0, outside the track band) is not drawn at all
+    np.testing.assert_allclose(y, np.where(want > 0, want, np.nan))
+    assert np.isfinite(y).sum() > 1000
     with pytest.raises(InputError, match="not in the sweep"):
         F.psd_at_speeds(default_sweep, [155.0])
 
@@ -224,3 +227,108 @@ def test_every_figure_has_one_legend(default_sweep):
         n = len(fig.legends) + sum(ax.get_legend() is not None for ax in fig.axes)
         # the comfort figure: N_MV's own (locations) and the per-axis panels' one
         assert n == (2 if k == 3 else 1), fig
+
+
+# ------------------------------------------------------------- what the user sees (issue 25)
+REPORT_PAGE_PX, REPORT_DPI = 1100, 110  # rideq.report.html: body max-width, embedding dpi
+
+
+def _relative_luminance(color):
+    """WCAG 2.1 relative luminance of an sRGB colour."""
+    from matplotlib.colors import to_rgb
+
+    c = np.array(to_rgb(color))
+    c = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return float(c @ [0.2126, 0.7152, 0.0722])
+
+
+def _contrast_on_white(color):
+    """WCAG contrast ratio of a colour against white (4.5 is the minimum for body text)."""
+    return 1.05 / (_relative_luminance(color) + 0.05)
+
+
+def _texts_shown(fig):
+    """Every visible, non-empty text of a drawn figure (tick labels, legends, titles...)."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    return [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+
+
+@pytest.fixture(scope="module")
+def two_direction_sweep():
+    """ICF GS on the Indian spectrum: vertical and lateral, four locations, 60-140 km/h."""
+    return rideq.sweep(
+        "icf_gs", "indian", speed_kmh=[60.0, 100.0, 140.0], frequency=np.arange(0.1, 30.0, 0.05)
+    )
+
+
+def test_psd_panels_are_readable_at_100_percent(two_direction_sweep):
+    ds = two_direction_sweep
+    fig = F.psd_at_speeds(ds)
+    locs, dirs = list(ds.location.values), list(ds.direction.values)
+    assert len(locs) == 4 and dirs == ["z", "y"]
+    # shown unscaled on the report page: at most 1100 px wide at the embedding dpi
+    assert fig.get_figwidth() * REPORT_DPI <= REPORT_PAGE_PX
+    texts = _texts_shown(fig)
+    assert len(texts) > 40
+    small = [(t.get_text(), t.get_fontsize()) for t in texts if t.get_fontsize() < 8.0]
+    assert small == []
+    axes = np.array(fig.axes).reshape(len(dirs), len(locs))
+    speeds = F.default_psd_speeds(ds)
+    lo, hi = F.response_band(ds)
+    f = ds.frequency.values
+    band = (f >= lo) & (f <= hi)
+    for a, d in enumerate(dirs):
+        limits = {ax.get_ylim() for ax in axes[a]}
+        assert len(limits) == 1  # one PSD scale per direction (row)
+        (y0, y1) = limits.pop()
+        assert np.log10(y1 / y0) <= 8.0
+        # the row's largest PSD value (read from the sweep) is inside the scale
+        top = float(ds.psd.sel(direction=d, speed_kmh=speeds).values[..., band].max())
+        assert top < y1 <= 10 * top
+    # no line drawn down to the axis where there is no input: every drawn value is > 0
+    for ax in fig.axes:
+        for ln in ax.get_lines():
+            if ln.get_label().endswith("km/h"):
+                y = np.asarray(ln.get_ydata(), dtype=float)
+                assert np.all(y[np.isfinite(y)] > 0)
+            if ln.get_label() == "_wheelbase":  # marks on the top frame, not data points
+                assert not ln.get_clip_on() and set(ln.get_ydata()) == {1.0}
+    modes = [t for t in texts if t.get_rotation() == 90 and t.get_text().strip()]
+    assert {t.get_text().strip() for t in modes} >= {"bounce", "lateral"}
+    assert all(_contrast_on_white(t.get_color()) >= 4.5 for t in modes)
+
+
+def test_psd_map_labels_are_readable_and_caption_names_what_is_drawn(two_direction_sweep):
+    from matplotlib.colors import to_rgb
+
+    from rideq.report.sweep import psd_map_caption
+
+    ds = two_direction_sweep
+    veh = rideq.load_vehicle("icf_gs").with_changes(lateral_track=1)  # hunts at ~121.5 km/h
+    for d, vehicle in (("z", None), ("y", None), ("y", veh)):
+        fig = F.psd_map(ds, None, d, vehicle=vehicle)
+        if vehicle is not None:
+            table = critical_velocity_table(vehicle, speed_range_kmh=(60, 140), hunting=True)
+            fig = F.psd_map(ds, None, d, vehicle=vehicle, table=table)
+        ax = fig.axes[0]
+        texts = _texts_shown(fig)
+        assert [t.get_text() for t in texts if t.get_fontsize() < 8.0] == []
+        for t in ax.texts:  # mode and order labels: dark text on a white box
+            assert _contrast_on_white(t.get_color()) >= 4.5
+            assert to_rgb(t.get_bbox_patch().get_facecolor()) == (1.0, 1.0, 1.0)
+        caption = psd_map_caption(fig, d)
+        lines = ax.get_lines()
+        circles = [ln for ln in lines if ln.get_marker() == "o"]
+        red = [ln for ln in lines if to_rgb(ln.get_color()) == (1.0, 0.0, 0.0)]
+        anti = [ln for ln in lines if "antisymmetric" in ln.get_label()]
+        assert ("orange circles" in caption) == bool(circles)
+        assert ("no carbody mode" in caption) == (not circles)
+        assert ("hunting speed" in caption) == bool(red)
+        assert ("antisymmetric" in caption) == bool(anti)
+        assert ("wheelbase-filter zeros" in caption) and caption.startswith(
+            {"z": "Vertical", "y": "Lateral"}[d]
+        )
+        if vehicle is not None:
+            assert red and 115 < red[0].get_xdata()[0] < 130
