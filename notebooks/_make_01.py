@@ -36,12 +36,13 @@ code("""p = ds.psd.isel(speed=-1).sel(location="centre", direction="z")  # 300 k
 V = float(ds.speed[-1])
 zeros = filter_frequencies(V, veh.params["lw"], veh.params["lb"], 30.0)
 fig, ax = plt.subplots(figsize=(8, 4))
-ax.semilogy(ds.frequency, p, label="carbody centre, 300 km/h")
+# log frequency (body modes and bending both get room); PSD 0 (no track input) not drawn
+ax.loglog(ds.frequency, p.where(p > 0), label="carbody centre, 300 km/h")
 for f0 in zeros["wheelbase"]:
     ax.axvline(f0, color="r", lw=0.8, ls="--")
 for f0 in zeros["bogie_base_symmetric"]:
     ax.axvline(f0, color="g", lw=0.5, ls=":")
-ax.set(xlabel="frequency [Hz]", ylabel="PSD [(m/s²)²/Hz]", ylim=(1e-5, 1))
+ax.set(xlabel="frequency [Hz]", ylabel="PSD [(m/s²)²/Hz]", xlim=(0.3, 30), ylim=(1e-5, 1))
 ax.legend()
 band = (ds.frequency > 8) & (ds.frequency < 12)
 peak = float(p.where(band).max())

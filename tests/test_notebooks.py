@@ -38,6 +38,25 @@ def test_notebook_has_no_stored_outputs(path):
     assert not any('matplotlib.use("Agg")' in "".join(c["source"]) for c in cells)
 
 
+#: Notebooks whose PSD figures have been checked to use a logarithmic frequency axis.
+LOG_FREQUENCY = ("01_quickstart.ipynb",)
+
+
+@pytest.mark.parametrize("name", LOG_FREQUENCY)
+def test_psd_is_plotted_on_a_log_frequency_axis(name):
+    """Every plot of a PSD against frequency is log-log (issue 25: not a linear axis)."""
+    cells = json.loads((NOTEBOOKS[0].parent / name).read_text())["cells"]
+    calls = [
+        line
+        for c in cells
+        if c["cell_type"] == "code"
+        for line in "".join(c["source"]).splitlines()
+        if re.search(r"\.(plot|semilogy|semilogx|loglog)\(\s*(ds\.)?f(requency)?\b", line)
+    ]
+    assert calls  # the PSD figure is found
+    assert all(".loglog(" in line for line in calls), calls
+
+
 _RUN: dict = {}
 
 
