@@ -1,12 +1,132 @@
-"""HTML report of a calibration (``rideq calibrate --report``)."""
+"""HTML report of a calibration (``rideq calibrate --report``).
+
+:func:`uncertainty_text` and :func:`effect_rows` are the display rules of a fitted
+parameter's uncertainty: a 1-sigma in the parameter's own unit, or "not
+identifiable" when the data do not constrain it.
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from .html import escape, figure_data_uri, html_page, html_table
 
-__all__ = ["calibration_report"]
+__all__ = ["calibration_report", "effect_rows", "parameter_unit", "uncertainty_text"]
+
+NOT_IDENTIFIABLE = "not identifiable"
+
+#: Units of reported parameters that are not fitted themselves, by name ending.
+_SUFFIX_UNITS = (
+    ("_n_s_m", "N s/m"),
+    ("_n_m", "N/m"),
+    ("_hz", "Hz"),
+    ("_kg", "kg"),
+    ("_m", "m"),
+    ("_s", "s"),
+    ("_ratio", "-"),
+    ("_fraction", "-"),
+)
+
+
+def parameter_unit(effect: str, key: str) -> str:
+    """Unit of a parameter of ``effect``: its fit unit, else read from its name's ending.
+
+    Returns ``"-"`` for a dimensionless parameter, ``""`` when unknown.
+    """
+    spec = _fit_spec(effect, key)
+    if spec is not None:
+        return spec.unit
+    if key in ("scale", "conicity"):
+        return "-"
+    return next((u for end, u in _SUFFIX_UNITS if key.endswith(end)), "")
+
+
+def _fit_spec(effect: str, key: str):
+    from ..errors import InputError
+    from ..vehicles.effects import get_effect
+
+    try:
+        return get_effect(effect).params.get(key)
+    except InputError:
+        return None
+
+
+def uncertainty_text(value, sigma, unit: str = "", spec=None) -> str:
+    """A parameter's 1-sigma as shown: ``"± 0.05 m"``, or ``"not identifiable (…)"``.
+
+    Parameters
+    ----------
+    value : the parameter's value (in ``unit``)
+    sigma : its linearised 1-sigma, in the same unit (None or NaN: not computed)
+    unit : the unit (``"-"`` or ``""``: none shown)
+    spec : the :class:`~rideq.vehicles.effects.FitParam` it was fitted with, if any
+
+    Notes
+    -----
+    A parameter fitted in log space (a positive magnitude, ``spec.log``; also
+    every parameter without a spec) is not identifiable when σ (rounded as
+    shown) > |value|: the
+    1-sigma interval then reaches zero, so the data do not bound it away from
+    "absent".  A parameter fitted linearly (a position) is not identifiable
+    when σ exceeds a quarter of its admissible range (the ±σ interval covers
+    half of it).  The sigma of a log-space fit is shown linearised, σ = value·σ_ln.
+    """
+    if sigma is None or not isinstance(sigma, int | float) or not math.isfinite(sigma):
+        return "—"
+    if not isinstance(value, int | float) or not math.isfinite(value):
+        return "—"
+    log = True if spec is None else bool(spec.log)
+    # judged on the sigma as shown (2 significant digits), so a shown "± σ" never exceeds
+    # the value shown beside it (4 significant digits)
+    if log and float(f"{sigma:.2g}") > abs(value):
+        return f"{NOT_IDENTIFIABLE} (σ {sigma:.2g} > value)"
+    if not log and sigma > (spec.upper - spec.lower) / 4:
+        return f"{NOT_IDENTIFIABLE} (σ {sigma:.2g} > ¼ of the range)"
+    shown = "" if unit in ("", "-") else f" {unit}"
+    return f"± {sigma:.2g}{shown}"
+
+
+def effect_rows(
+    effect: str,
+    parameters: dict,
+    uncertainty: dict,
+    fixed=(),
+    fitted: dict | None = None,
+) -> list[list[str]]:
+    """Rows ``[parameter, value, unit, 1-sigma]`` of an identified effect.
+
+    Parameters
+    ----------
+    effect : the effect's name (for the units and fit specs)
+    parameters : the reported parameters
+    uncertainty : 1-sigma per fitted parameter, in its own unit
+    fixed : parameters held fixed (shown as "fixed")
+    fitted : the fitted parameters as the fit used them; a fitted parameter that
+        is not among the reported ones (e.g. ``dip_fraction`` reported as
+        ``dip_length_m``) gets its own row, marked "(fitted)", so every sigma is
+        shown next to the value it belongs to
+    """
+    fixed = set(fixed)
+    rows = []
+
+    def row(key, value, label):
+        unit = parameter_unit(effect, key)
+        if not isinstance(value, float | int) or isinstance(value, bool):
+            return [label, str(value), "", ""]
+        if key in fixed:
+            sig = "fixed"
+        else:
+            sig = uncertainty_text(value, uncertainty.get(key), unit, _fit_spec(effect, key))
+        return [label, f"{value:.4g}", unit, sig]
+
+    for k, v in parameters.items():
+        rows.append(row(k, v, k))
+    for k, v in (fitted or {}).items():
+        if k not in parameters and k in uncertainty:
+            rows.append(row(k, v, f"{k} (fitted)"))
+    return rows
 
 
 def _spectrum_figure(sp: dict, result) -> str:
@@ -60,13 +180,20 @@ def calibration_report(result, path=None) -> str:
 
     verdict = f"<p>Verdict: <b>{escape(d['verdict'])}</b> — {escape(VERDICTS[d['verdict']])}.</p>"
     if eff:
-        fixed = set(result.effect.fixed_keys)
         chosen = f"<p>Identified effect: <b>{escape(eff['name'])}</b></p>" + html_table(
-            ["parameter", "value", "1-sigma"],
-            [
-                [k, v, "fixed" if k in fixed else eff["uncertainty"].get(k, "")]
-                for k, v in eff["parameters"].items()
-            ],
+            ["parameter", "value", "unit", "1-sigma (own unit)"],
+            effect_rows(
+                eff["name"],
+                eff["parameters"],
+                eff["uncertainty"],
+                result.effect.fixed_keys,
+                getattr(result.effect, "raw", None),
+            ),
+        )
+        chosen += (
+            "<p class='note'>1-sigma linearised from the fit's Jacobian (octave-weighted, "
+            "correlated lines accounted for); “not identifiable”: the data do not constrain "
+            "the parameter (σ larger than its value).</p>"
         )
     else:
         chosen = "<p><b>No effect is significant.</b></p>"
