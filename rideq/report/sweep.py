@@ -438,7 +438,9 @@ def psd_map_caption(fig, direction: str) -> str:
     labels = [t.get_text() for t in legend.get_texts()] if legend is not None else []
     said = [text for key, text in _MAP_MARKS if any(lab.startswith(key) for lab in labels)]
     word = {"z": "vertical", "y": "lateral", "x": "longitudinal"}.get(direction, direction)
-    if not any(lab.startswith("critical velocity") for lab in labels):
+    if not labels:
+        said.append("no filter or mode marks (no vehicle definition to draw them from)")
+    elif not any(lab.startswith("critical velocity") for lab in labels):
         said.append(
             f"no carbody mode with a {word} shape has its maximal bogie-base excitation "
             "inside the map"

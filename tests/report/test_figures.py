@@ -332,3 +332,11 @@ def test_psd_map_labels_are_readable_and_caption_names_what_is_drawn(two_directi
         )
         if vehicle is not None:
             assert red and 115 < red[0].get_xdata()[0] < 130
+    # no vehicle to draw marks from: the caption promises none
+    bare = ds.copy()
+    bare.attrs.update(vehicle_definition="", vehicle="not-a-shipped-vehicle")
+    fig = F.psd_map(bare, None, "z")
+    assert fig.axes[0].get_legend() is None
+    caption = psd_map_caption(fig, "z")
+    assert "no filter or mode marks" in caption
+    assert not any(w in caption for w in ("white dashed", "orange", "hunting"))
