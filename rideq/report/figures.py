@@ -650,7 +650,7 @@ def psd_at_speeds(
                             clip_on=False,  # on the frame: a mark, not a data point
                             label="_wheelbase",
                         )
-                        handles.setdefault("wheelbase-filter zeros ▼", tri)
+                        handles.setdefault("wheelbase-filter zeros (top frame)", tri)
             named = [
                 (name, fm)
                 for name, fm in modes
