@@ -18,6 +18,7 @@ Two integration rules are offered and used consistently everywhere in
 
 from __future__ import annotations
 
+import hashlib
 from typing import Any
 
 import numpy as np
@@ -33,6 +34,7 @@ __all__ = [
     "cumulative",
     "extent",
     "band_integral",
+    "band_operator",
     "integrate",
     "ComfortArray",
 ]
@@ -119,6 +121,8 @@ def as_psd(f: NDArray[np.float64], psd: ArrayLike, name: str = "psd") -> NDArray
         raise InputError(
             f"{name}: the last axis must be frequency with {f.size} lines (got shape {arr.shape})"
         )
+    if np.isfinite(arr).all() and not (arr < 0).any():  # one pass each, the common case
+        return arr
     bad = ~np.isfinite(arr)
     if bad.any():
         idx = np.unravel_index(int(np.argmax(bad)), arr.shape)
@@ -201,6 +205,86 @@ def cumulative(
     return c[..., i] + p0 * u + (p1 - p0) * u * u / (2.0 * h[i])
 
 
+_OPERATOR_ENTRIES = 1 << 21
+"""Largest number of stored weights of a band operator (:func:`band_operator`), about
+25 MiB; bands needing more (grids of millions of lines) are integrated by
+:func:`cumulative` instead."""
+
+_OPERATORS: dict[bytes, Any] = {}  # digest of (rule, grid, bands) → band operator
+
+
+def _overlaps(edges: NDArray[np.float64], a: NDArray, b: NDArray) -> tuple[NDArray, NDArray]:
+    """First and last interval [edges_i, edges_i+1] overlapping each band [a, b] (a ≤ b, both
+    clipped to the grid) and the number of intervals, 0 for an empty band."""
+    last = edges.size - 2
+    first = np.clip(np.searchsorted(edges, a, side="right") - 1, 0, last)
+    stop = np.clip(np.searchsorted(edges, b, side="left") - 1, 0, last)
+    count = np.where(b > a, stop - first + 1, 0)
+    return first, count
+
+
+def band_operator(
+    f: NDArray[np.float64], lower: ArrayLike, upper: ArrayLike, rule: str = "trapezoid"
+):
+    """Sparse (n_band, n) weights W with ∫_{lower_b}^{upper_b} p df = Σ_i W[b, i] p_i.
+
+    The exact integral of the rule's interpolant (module docstring) over each band,
+    band limits clipped to the grid as in :func:`cumulative`; a band with
+    lower > upper gives minus the integral over [upper, lower].  Each weight is formed
+    from the band's own lines (no difference of two running sums), so the band
+    integrals are accurate to a few ε relative to ∫_band |p|.  Returns None when the
+    operator would hold more than :data:`_OPERATOR_ENTRIES` weights.  Kept (up to 16
+    grids) for the next call with the same grid and bands.
+    """
+    lo = np.atleast_1d(np.asarray(lower, dtype=float))
+    up = np.atleast_1d(np.asarray(upper, dtype=float))
+    key = hashlib.blake2b(
+        b"".join((rule.encode(), f.tobytes(), lo.tobytes(), up.tobytes())), digest_size=16
+    ).digest()
+    if key in _OPERATORS:
+        return _OPERATORS[key]
+    import scipy.sparse  # noqa: PLC0415 (import only when integrating)
+
+    sign = np.where(up >= lo, 1.0, -1.0)
+    edges = _bin_edges(f) if rule == "bins" else f
+    a = np.clip(np.minimum(lo, up), edges[0], edges[-1])
+    b = np.clip(np.maximum(lo, up), edges[0], edges[-1])
+    first, count = _overlaps(edges, a, b)
+    # trapezoid: a band over k segments touches k + 1 lines; bins: k bins, k lines
+    per = np.where(count > 0, count + 1, 0) if rule == "trapezoid" else count
+    total = int(per.sum())
+    if total > _OPERATOR_ENTRIES:
+        return None
+    band = np.repeat(np.arange(lo.size), count)  # one entry per (band, interval) overlap
+    start = np.cumsum(count) - count
+    seg = first[band] + (np.arange(band.size) - start[band])
+    s = np.maximum(a[band], edges[seg])  # overlap [s, t] of the band and the interval
+    t = np.minimum(b[band], edges[seg + 1])
+    width = np.clip(t - s, 0.0, None)
+    indptr = np.concatenate(([0], np.cumsum(per)))
+    if rule == "bins":
+        data, indices = width * sign[band], seg
+    else:
+        # ∫_s^t of p_i (1 − u/h) + p_{i+1} u/h, u from f_i: weights width·(1 − m/h), width·m/h
+        # with m the midpoint of [s, t] measured from f_i
+        h = edges[seg + 1] - edges[seg]
+        right = width * (0.5 * ((s - edges[seg]) + (t - edges[seg])) / h)
+        # band b's entries start at indptr[b] = start[b] + (non-empty bands before b)
+        busy = (count > 0).astype(np.int64)
+        pos = np.arange(band.size) + (np.cumsum(busy) - busy)[band]
+        data = np.zeros(total)
+        indices = np.zeros(total, dtype=np.int64)
+        data[pos] += (width - right) * sign[band]
+        data[pos + 1] += right * sign[band]
+        indices[pos] = seg
+        indices[pos + 1] = seg + 1
+    op = scipy.sparse.csr_matrix((data, indices, indptr), shape=(lo.size, f.size))
+    if len(_OPERATORS) >= 16:
+        _OPERATORS.pop(next(iter(_OPERATORS)))
+    _OPERATORS[key] = op
+    return op
+
+
 def band_integral(
     f: NDArray[np.float64],
     p: NDArray[np.float64],
@@ -210,11 +294,18 @@ def band_integral(
 ) -> NDArray[np.float64]:
     """Integral of ``p`` over each band ``[lower_b, upper_b]``, shape (..., n_band).
 
-    One cumulative pass over the grid serves both band edges.
+    By the sparse band weights of :func:`band_operator` (one product for all rows and
+    bands); for bands needing too many weights, from one cumulative pass over the grid
+    serving both band edges.
     """
-    up = np.atleast_1d(np.asarray(upper, dtype=float))
-    c = cumulative(f, p, np.concatenate([up, np.atleast_1d(np.asarray(lower, dtype=float))]), rule)
-    return c[..., : up.size] - c[..., up.size :]
+    op = band_operator(f, lower, upper, rule)
+    if op is None:
+        up = np.atleast_1d(np.asarray(upper, dtype=float))
+        lo = np.atleast_1d(np.asarray(lower, dtype=float))
+        c = cumulative(f, p, np.concatenate([up, lo]), rule)
+        return c[..., : up.size] - c[..., up.size :]
+    flat = np.ascontiguousarray(p.reshape(-1, f.size).T)  # (n, rows)
+    return np.asarray(op @ flat).T.reshape(p.shape[:-1] + (op.shape[0],))
 
 
 def integrate(

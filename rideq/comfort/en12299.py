@@ -49,7 +49,6 @@ from rideq.comfort._spectral import (
     as_psd,
     band_integral,
     check_rule,
-    cumulative,
     extent,
 )
 from rideq.comfort._tables import load_table
@@ -78,7 +77,7 @@ BLOCK_S = 5.0
 
 UNCHECKED = "[U] not yet checked against the standard text"
 _METHODS = ("finite-block", "asymptotic")
-_MAX_FFT_ELEMENTS = 1 << 22
+_MAX_FFT_ELEMENTS = 1 << 18  # FFT chunks of 16 rows of 16384: their spectra stay in cache
 
 
 @dataclass(frozen=True)
@@ -136,8 +135,9 @@ def _cell_masses(
     n = max(min(n, 1 << 18), 2)
     h = span / n
     edges = lo + h * np.arange(n + 1)
-    c = cumulative(f, g, edges, rule)
-    return np.diff(c, axis=-1), lo + 0.5 * h, h
+    # each cell integrated from its own lines (sparse band weights, shared by every row
+    # and kept for the next call on the same grid), not as a difference of running sums
+    return band_integral(f, g, edges[:-1], edges[1:], rule), lo + 0.5 * h, h
 
 
 def _block_variance(masses: NDArray, u0: float, h: float, block_s: float) -> NDArray:
