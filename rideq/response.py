@@ -281,6 +281,7 @@ class _Engine:
             self.blocks.append((idx, lam, V, W, ks, ps))
         self.eigenvalues = np.concatenate(self.eigenvalues) if self.eigenvalues else np.zeros(0)
         self._modal = None
+        self._stacked: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
 
     @property
     def stable(self) -> bool:
@@ -303,15 +304,21 @@ class _Engine:
                 ).reshape(m * len(ks), -1)
                 O = self.D[np.ix_(ps, idx)] @ V[:nb]  # (p_b, m) output mode shapes
                 rows = (O, ps, np.ix_(ks, ps))
-                self._modal.append((lam, AC, ks, rows, (V[:nb], idx, np.ix_(ks, idx))))
+                full = (V[:nb], idx, np.ix_(ks, idx))
+                # the DOFs and the outputs in one product (the accuracy check needs both)
+                both_at = np.concatenate([idx, self.lin.n + ps])
+                both = (np.vstack([V[:nb], O]), both_at, np.ix_(ks, both_at))
+                self._modal.append((lam, AC, ks, {False: rows, True: full, "both": both}))
         return True
 
-    def responses(self, w: np.ndarray, method: str, dofs: bool = False) -> np.ndarray:
+    def responses(self, w: np.ndarray, method: str, dofs: bool | str = False) -> np.ndarray:
         """Displacement responses Y[k, p, f] of the outputs per unit irregularity.
 
-        With ``dofs`` the outputs are all the DOFs (Y[k, n, f], for the residual).
+        With ``dofs`` the outputs are all the DOFs (Y[k, n, f], for the residual); with
+        ``dofs="both"`` the DOFs and then the outputs (Y[k, n + p, f]), the outputs formed
+        as the PSD path forms them (through the output mode shapes D V, or D X).
         """
-        p = self.lin.n if dofs else self.D.shape[0]
+        p = self._rows(dofs)
         Y = np.empty((len(self.kinds), p, w.size), dtype=complex)
         for s0, s1, Yb in self.blocks_of(w, method, dofs):
             Y[:, :, s0:s1] = Yb
@@ -324,7 +331,7 @@ class _Engine:
         in place in per-thread buffers, because on some machines every fresh
         large array costs its page faults again.
         """
-        p = self.lin.n if dofs else self.D.shape[0]
+        p = self._rows(dofs)
         J = self.tau.size
         for s0 in range(0, w.size, _BLOCK_LINES):
             ww = w[s0 : s0 + _BLOCK_LINES]
@@ -340,10 +347,14 @@ class _Engine:
                 self._direct_block(ww, P[:J], Y, dofs)
             yield s0, s0 + L, Y
 
+    def _rows(self, dofs: bool | str) -> int:
+        n, p = self.lin.n, self.D.shape[0]
+        return n + p if dofs == "both" else n if dofs else p
+
     def _modal_block(self, ww, P, Y, dofs) -> None:
         L = ww.size
-        for lam, AC, ks, rows, full in self._modal:
-            O, ps, where = full if dofs else rows
+        for lam, AC, ks, variants in self._modal:
+            O, ps, where = variants[dofs]
             if not ps.size:
                 continue
             m, K = lam.size, len(ks)
@@ -356,9 +367,7 @@ class _Engine:
     def _direct_block(self, ww, P, Y, dofs) -> None:
         lin, iw = self.lin, 1j * ww
         for idx, _lam, _V, _W, ks, ps in self.blocks:
-            if dofs:
-                ps = idx
-            if not ks or not ps.size:
+            if not ks or not (ps.size or dofs):
                 continue
             sub = np.ix_(idx, idx)
             Z = lin.K[sub][None] + iw[:, None, None] * lin.C[sub][None]
@@ -368,18 +377,23 @@ class _Engine:
                 X = np.linalg.solve(Z, F.transpose(2, 1, 0))  # (f, nb, K_b)
             except np.linalg.LinAlgError:
                 X = np.full((ww.size, idx.size, len(ks)), np.nan + 0j)
-            Yb = X if dofs else self.D[np.ix_(ps, idx)] @ X  # (f, p_b, K_b)
-            Y[np.ix_(ks, ps)] += Yb.transpose(2, 1, 0)
+            if dofs is True:
+                Y[np.ix_(ks, idx)] += X.transpose(2, 1, 0)
+                continue
+            if dofs == "both":
+                Y[np.ix_(ks, idx)] += X.transpose(2, 1, 0)
+            Yb = self.D[np.ix_(ps, idx)] @ X  # (f, p_b, K_b)
+            at = ps + self.lin.n if dofs == "both" else ps
+            Y[np.ix_(ks, at)] += Yb.transpose(2, 1, 0)
 
     def sample_lines(self, w: np.ndarray) -> np.ndarray:
         """Indices of the checked lines: up to 16 spread over ``w`` plus the line nearest
         each mode in the band (where the response peaks)."""
         nf = w.size
-        pick = set(np.linspace(0, nf - 1, min(nf, 16)).round().astype(int).tolist())
+        spread = np.linspace(0, nf - 1, min(nf, 16)).round().astype(int)
         wm = np.abs(self.eigenvalues.imag)
         wm = wm[(wm >= w[0]) & (wm <= w[-1])]
-        pick.update(np.clip(np.searchsorted(w, wm), 0, nf - 1).tolist())
-        return np.array(sorted(pick))
+        return np.unique(np.concatenate([spread, np.clip(np.searchsorted(w, wm), 0, nf - 1)]))
 
     def check(
         self, w: np.ndarray, method: str, S: Sequence[np.ndarray] | None = None, order: int = 0
@@ -393,8 +407,9 @@ class _Engine:
         """
         ix = self.sample_lines(w)
         ws = w[ix]
-        X = self.responses(ws, method, dofs=True)  # (K, n, s)
-        Y = self.responses(ws, method).copy()  # (K, p, s), as the PSD path computes them
+        XY = self.responses(ws, method, dofs="both")  # (K, n + p, s) in one pass
+        X = XY[:, : self.lin.n]  # the DOFs, for the residual
+        Y = XY[:, self.lin.n :]  # the outputs as the PSD path computes them
         P = np.exp(-1j * np.outer(self.tau, ws))
         F = self.bk @ P + 1j * ws * (self.bc @ P)  # (K, n, s)
         if not (np.isfinite(X).all() and np.isfinite(Y).all()):
@@ -427,38 +442,48 @@ class _Engine:
         Skeel's bound |ΔX| ≤ |Z⁻¹|(|r̂| + γ a), a = |K||X| + ω|C||X| + ω²|M||X| + |F|
         the magnitude of the terms of the computed residual r̂ (γ covers its rounding);
         |Z⁻¹| = D_c |Ẑ_s⁻¹| D_r from the equilibrated Ẑ_s = D_r Z D_c, plus the normwise
-        error n κ∞ ε ‖Ẑ_s⁻¹‖ of that inverse on every element.  A line whose
+        error n κ∞ ε ‖Ẑ_s⁻¹‖ of that inverse on every element.  The scales are powers of
+        two (every row, then every column, of Ẑ_s has its largest modulus in [½, 1)), so
+        the equilibration itself is exact and |Ẑ_s| = D_r |Z| D_c.  A line whose
         n κ∞(Ẑ_s) ε exceeds :data:`_CERTIFY_LIMIT` gets an infinite bound.
         """
-        lin, eps = self.lin, np.finfo(float).eps
+        eps = np.finfo(float).eps
         dX = np.zeros(X.shape)
         res = 0.0
+        w2 = ws**2
         for idx, _lam, _V, _W, _ks, _ps in self.blocks:
-            sub = np.ix_(idx, idx)
-            Mb, Cb, Kb = lin.M[sub], lin.C[sub], lin.K[sub]
+            nb = idx.size
+            KCM, aKCM = self._kcm(idx)  # [K; C; M] of the block and its modulus (3nb, nb)
             Xb, Fb = X[:, idx, :], F[:, idx, :]
-            iw = 1j * ws
-            r = Kb @ Xb + iw * (Cb @ Xb) - ws**2 * (Mb @ Xb) - Fb  # (K, nb, s)
-            aX = np.abs(Xb)
-            a = np.abs(Kb) @ aX + ws * (np.abs(Cb) @ aX) + ws**2 * (np.abs(Mb) @ aX) + np.abs(Fb)
+            T = KCM @ Xb  # (K, 3nb, s): the three products in one
+            r = T[:, :nb] + 1j * ws * T[:, nb : 2 * nb] - w2 * T[:, 2 * nb :] - Fb
+            A = aKCM @ np.abs(Xb)
+            a = A[:, :nb] + ws * A[:, nb : 2 * nb] + w2 * A[:, 2 * nb :] + np.abs(Fb)
             fn = np.linalg.norm(Fb, axis=1)
             rel = np.where(fn > 0, np.linalg.norm(r, axis=1) / fn, 0.0)
             res = max(res, float(np.max(rel)) if np.all(np.isfinite(rel)) else np.inf)
-            nb = idx.size
-            Z = Kb[None] + iw[:, None, None] * Cb[None] - (ws**2)[:, None, None] * Mb[None]
-            dr = 1.0 / np.abs(Z).max(axis=2)  # (s, nb) row scales
-            Zr = Z * dr[:, :, None]
-            dc = 1.0 / np.abs(Zr).max(axis=1)  # (s, nb) column scales
-            Zs = Zr * dc[:, None, :]
-            ok = np.isfinite(Zs).all(axis=(1, 2))
-            Zi = np.full(Zs.shape, np.inf + 0j)
+            Z = np.empty((ws.size, nb, nb), dtype=complex)  # K − ω²M + iωC, as in the solve
+            np.subtract(KCM[None, :nb], w2[:, None, None] * KCM[None, 2 * nb :], out=Z.real)
+            np.multiply(ws[:, None, None], KCM[None, nb : 2 * nb], out=Z.imag)
+            aZ = np.abs(Z)
+            rmax = aZ.max(axis=2)  # (s, nb)
+            ok = (np.isfinite(rmax) & (rmax > 0)).all(axis=1)
+            dr = np.ldexp(1.0, -np.frexp(rmax)[1])  # row scales, powers of two
+            aZ *= dr[:, :, None]
+            cmax = aZ.max(axis=1)
+            ok &= (np.isfinite(cmax) & (cmax > 0)).all(axis=1)
+            dc = np.ldexp(1.0, -np.frexp(cmax)[1])  # column scales
+            aZ *= dc[:, None, :]  # |Ẑ_s|, exactly
+            Z *= dr[:, :, None]
+            Z *= dc[:, None, :]  # Ẑ_s, exactly (scaling by powers of two)
+            if not ok.all():
+                Z[~ok] = np.eye(nb)  # uncertified lines: any invertible stand-in, bound inf
             try:
-                Zi[ok] = np.linalg.inv(Zs[ok])
+                aZi = np.abs(np.linalg.inv(Z))
             except np.linalg.LinAlgError:
-                ok[:] = False
-            aZi = np.abs(Zi)
+                aZi, ok = np.ones(Z.shape), np.zeros(ws.size, dtype=bool)
             ni = aZi.sum(axis=2).max(axis=1)  # ‖Ẑ_s⁻¹‖∞ (s,)
-            kappa = np.abs(Zs).sum(axis=2).max(axis=1) * ni
+            kappa = aZ.sum(axis=2).max(axis=1) * ni
             certified = ok & np.isfinite(kappa) & (nb * kappa * eps <= _CERTIFY_LIMIT)
             gamma = 4 * (nb + 4) * eps
             u = (np.abs(r) + gamma * a).transpose(2, 1, 0) * dr[:, :, None]  # (s, nb, K)
@@ -470,6 +495,15 @@ class _Engine:
             err[~np.isfinite(err)] = np.inf
             dX[:, idx, :] = err.transpose(2, 1, 0)
         return res, dX
+
+    def _kcm(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """[K; C; M] of one block stacked (3nb, nb) and its element-wise modulus, kept."""
+        key = idx.tobytes()
+        if key not in self._stacked:
+            sub = np.ix_(idx, idx)
+            KCM = np.concatenate([self.lin.K[sub], self.lin.C[sub], self.lin.M[sub]])
+            self._stacked[key] = (KCM, np.abs(KCM))
+        return self._stacked[key]
 
 
 def _resolvent(lam: np.ndarray, w: np.ndarray) -> np.ndarray:

@@ -239,3 +239,40 @@ def test_kernel_takes_the_modal_path_and_matches_the_direct_solve(name):
         assert sorted(np.concatenate(blocks).tolist()) == list(range(lin.n))
         if name in ("icf_gs", "rajdhani"):  # vertical and lateral subsystems uncoupled
             assert len(blocks) == 2
+
+
+@pytest.mark.parametrize("method", ["modal", "direct"])
+def test_check_takes_dofs_and_outputs_from_one_pass(method):
+    """The accuracy check's single pass (DOFs and outputs stacked) gives the DOF responses and
+    the outputs of the two separate passes: the direct path by the same operations (equal),
+    the modal path within the rounding of its product over the 2n modes: each pass errs by at
+    most 2·(2n)·ε·Σ_m |O_pm||G_m| (Higham 2002, §3.1; G the modal forces × resolvents, their
+    own rounding included), so the two differ by at most twice that."""
+    from rideq.response import _Engine
+
+    lin = load_vehicle("icf_gs").assemble(30.0)
+    eng = _Engine(lin, lin.outputs, lin.kinds)
+    assert eng.modal_ready()
+    w = 2 * np.pi * np.linspace(0.05, 80.0, 700)
+    ws = w[eng.sample_lines(w)]
+    both = eng.responses(ws, method, dofs="both")
+    X, Y = eng.responses(ws, method, dofs=True), eng.responses(ws, method)
+    assert both.shape == (len(eng.kinds), lin.n + lin.outputs.shape[0], ws.size)
+    if method == "direct":
+        np.testing.assert_array_equal(both[:, : lin.n], X)
+        np.testing.assert_array_equal(both[:, lin.n :], Y)
+        return
+    # |O||G| per type, output and line from the engine's modal data, independently of the kernel
+    scale = np.zeros(Y.shape)
+    xscale = np.zeros(X.shape)
+    P = np.exp(-1j * np.outer(eng.tau, ws))
+    P = np.concatenate([P, 1j * ws * P])
+    for lam, AC, ks, variants in eng._modal:
+        G = np.abs((AC @ P).reshape(lam.size, len(ks), ws.size) / (1j * ws - lam[:, None, None]))
+        O, ps, _ = variants[False]
+        scale[np.ix_(ks, ps)] += np.einsum("pm,mks->kps", np.abs(O), G)
+        V, idx, _ = variants[True]
+        xscale[np.ix_(ks, idx)] += np.einsum("pm,mks->kps", np.abs(V), G)
+    eps = np.finfo(float).eps
+    assert np.all(np.abs(both[:, lin.n :] - Y) <= 4 * (2 * lin.n) * eps * scale)
+    assert np.all(np.abs(both[:, : lin.n] - X) <= 4 * (2 * lin.n) * eps * xscale)
