@@ -134,7 +134,7 @@ _CERTIFY_LIMIT = 1e-3
 """Largest n·κ∞(Z_equilibrated)·ε for which the first-order bound is trusted; beyond it
 the line cannot be certified and the bound is infinite."""
 
-_BLOCK_LINES = 512  # lines per frequency block: the working arrays stay in cache
+_BLOCK_LINES = 1024  # lines per frequency block: the working arrays (≤ 2 MiB) stay in cache
 
 
 def modal_basis(lin: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
@@ -338,8 +338,11 @@ class _Engine:
             L = ww.size
             Y = _buf("Y", (len(self.kinds), p, L))
             Y.fill(0.0)
-            P = _buf("P", (2 * J, L))  # [P; iωP], P_jf = exp(−iω_f τ_j)
-            np.exp(-1j * np.multiply.outer(self.tau, ww), out=P[:J])
+            P = _buf("P", (2 * J, L))  # [P; iωP], P_jf = exp(−iω_f τ_j) = cos − i sin
+            phase = np.multiply.outer(self.tau, ww)
+            np.cos(phase, out=P[:J].real)
+            np.sin(phase, out=P[:J].imag)
+            np.negative(P[:J].imag, out=P[:J].imag)
             np.multiply(P[:J], 1j * ww, out=P[J:])
             if method == "modal":
                 self._modal_block(ww, P, Y, dofs)
@@ -698,9 +701,12 @@ def output_psd(
     g = np.zeros((D.shape[0], f.size)) if out is None else out
     if out is not None:
         g.fill(0.0)
+    S = np.stack(Sk) if Sk else np.zeros((0, f.size))
     for s0, s1, Y in eng.blocks_of(w, path):
-        for i in range(len(kinds)):
-            g[:, s0:s1] += (Y[i].real ** 2 + Y[i].imag ** 2) * Sk[i][s0:s1]
+        a = np.multiply(Y.real, Y.real, out=_buf("a", Y.shape, float))  # |Y|² S per type
+        a += np.square(Y.imag, out=_buf("b", Y.shape, float))
+        a *= S[:, None, s0:s1]
+        g[:, s0:s1] += a.sum(axis=0)
     if order:
         g *= w ** (2 * order)
     return PSDResult(g, eng.eigenvalues, True, True, res, path, kinds, bound)
