@@ -47,12 +47,15 @@ FREQ = np.linspace(0.05, 80.0, 4096)
 ROOT = Path(__file__).resolve().parents[1]
 
 
+CLOCK = time.perf_counter  # --cpu: time.process_time (robust to other jobs on a shared machine)
+
+
 def best_of(fn, repeat):
     times, out = [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         out = fn()
-        times.append(time.perf_counter() - t0)
+        times.append(CLOCK() - t0)
     return min(times), out
 
 
@@ -132,7 +135,15 @@ def main() -> None:
         "--big", action="store_true", help="also a 10^7-line single-speed sweep (time, max RSS)"
     )
     ap.add_argument("--big-only", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument(
+        "--cpu",
+        action="store_true",
+        help="time (a)-(d) in process CPU time instead of wall time (a loaded, shared machine)",
+    )
     a = ap.parse_args()
+    if a.cpu:
+        global CLOCK
+        CLOCK = time.process_time
     warnings.simplefilter("ignore", RuntimeWarning)
     veh = rideq.load_vehicle("icf_gs")
     trk = rideq.load_track("german-low")
@@ -236,7 +247,7 @@ def main() -> None:
         ("c", "naive per-line solve loop (6 speeds, x 71/6)", t_c, t_c / t_a),
         ("d1", "  assembly, 71 speeds (stamps split X0 + X1/V)", t_asm, t_asm / t_a),
         ("d2", "  modal basis (eigen-decomposition per block)", t_basis, t_basis / t_a),
-        ("d3", "  accuracy check (residual on sampled lines)", t_check, t_check / t_a),
+        ("d3", "  accuracy check (error bound on sampled lines)", t_check, t_check / t_a),
         ("d4", "  kernel (resolvent, products, |H|^2 S)", t_kernel, t_kernel / t_a),
         ("d5", "  comfort (weightings, Wz, bands, N_MV)", t_comfort, t_comfort / t_a),
         ("e0", "python -c 'import numpy, xarray'", t_np, 1.0),
@@ -244,7 +255,8 @@ def main() -> None:
         ("e2", "rideq --help", t_help, t_help / t_np),
         ("e3", "rideq sweep (default vehicle, end to end)", t_cli, t_cli / t_np),
     ]
-    print(f"machine: {machine}; load average at start of the report {load:.2f}")
+    clock = "process CPU time" if a.cpu else "wall time"
+    print(f"machine: {machine}; load average at start of the report {load:.2f}; (a)-(d) in {clock}")
     print(f"{'':3} {'case':<58} {'time [s]':>9} {'ratio':>9}")
     for k, name, t, r in rows:
         print(f"{k:3} {name:<58} {t:9.3f} {r:9.3g}")
@@ -274,6 +286,7 @@ def main() -> None:
         "python": platform.python_version(),
         "machine": machine,
         "load_average": load,
+        "clock": "process CPU time" if a.cpu else "wall time",
         "cases": {k: {"name": n.strip(), "seconds": t, "ratio": r} for k, n, t, r in rows},
         "assembly_per_speed_s": t_asm / SPEEDS.size,
         "fresh_vehicle_assemble_s": t_fresh,
