@@ -234,7 +234,8 @@ def band_operator(
     from the band's own lines (no difference of two running sums), so the band
     integrals are accurate to a few ε relative to ∫_band |p|.  Returns None when the
     operator would hold more than :data:`_OPERATOR_ENTRIES` weights.  Kept (up to 16
-    grids) for the next call with the same grid and bands.
+    operators, 2·:data:`_OPERATOR_ENTRIES` weights in all, about 50 MiB) for the next
+    call with the same grid and bands.
     """
     lo = np.atleast_1d(np.asarray(lower, dtype=float))
     up = np.atleast_1d(np.asarray(upper, dtype=float))
@@ -279,7 +280,11 @@ def band_operator(
         indices[pos] = seg
         indices[pos + 1] = seg + 1
     op = scipy.sparse.csr_matrix((data, indices, indptr), shape=(lo.size, f.size))
-    if len(_OPERATORS) >= 16:
+    # keep at most 16 operators and 2·_OPERATOR_ENTRIES weights in all (oldest out first)
+    while _OPERATORS and (
+        len(_OPERATORS) >= 16
+        or sum(o.nnz for o in _OPERATORS.values()) + op.nnz > 2 * _OPERATOR_ENTRIES
+    ):
         _OPERATORS.pop(next(iter(_OPERATORS)))
     _OPERATORS[key] = op
     return op
