@@ -168,7 +168,7 @@ def _parse_band(text: str) -> tuple[float, float]:
 def _cmd_calibrate(args) -> int:
     import json
 
-    from .measure.calibrate import VERDICTS, calibrate
+    from .measure.calibrate import calibrate
     from .measure.measurement import load_measurement
     from .track import load_track
     from .vehicles import load_vehicle
@@ -209,6 +209,7 @@ def _cmd_calibrate(args) -> int:
             band=band,
             effects=effects,
             base_psd=base_psd,
+            vehicle_label=None if meas[0].meta.vehicle else "no vehicle (transmissibility)",
         )
     d = res.as_dict()
     if args.json:
@@ -219,58 +220,9 @@ def _cmd_calibrate(args) -> int:
 
         calibration_report(res, args.report)
     commit_outputs()
-    b, a = d["error_before"], d["error_after"]
-    used = res.bands[0]
-    print(
-        f"{', '.join(res.measurements)}: {veh.name} at {res.speeds_kmh} km/h, band "
-        f"{used[0]:g}-{used[1]:g} Hz"
-    )
-    if res.band_reason:
-        print(f"  band narrowed: {res.band_reason}")
-    print(
-        f"  error before: log-spectral {b['log_spectral_db']:.2f} dB, weighted r.m.s. "
-        f"{100 * b['weighted_rms_rel']:.1f} %"
-    )
-    print(
-        f"  error after:  log-spectral {a['log_spectral_db']:.2f} dB, weighted r.m.s. "
-        f"{100 * a['weighted_rms_rel']:.1f} %   (estimation noise {d['noise_floor_db']:.2f} dB)"
-    )
-    if d["effect"]:
-        e = d["effect"]
-        fixed = set(res.effect.fixed_keys)
+    from .report.calibration import calibration_console
 
-        def _par(k, v):
-            if not isinstance(v, float):
-                return f"{k} = {v}"
-            if k in fixed:
-                return f"{k} = {v:.4g} (fixed)"
-            u = e["uncertainty"].get(k)
-            return f"{k} = {v:.4g}" + (f" ± {u:.2g}" if u is not None and np.isfinite(u) else "")
-
-        pars = ", ".join(_par(k, v) for k, v in e["parameters"].items())
-        print(f"  identified: {e['name']} ({pars})")
-        for alt in e["indistinguishable"]:  # only what differs from the reported variant
-            alt_text = ", ".join(
-                f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
-                for k, v in alt.items()
-                if v != e["parameters"].get(k)
-            )
-            print(f"    as good (not told apart by the data): {alt_text}")
-    print(
-        f"  track shape: level x{d['track_level']:.3g}, slope "
-        f"{d['track_slope_db_per_octave']:+.2f} dB/octave"
-    )
-    print(f"  verdict: {d['verdict']} - {VERDICTS[d['verdict']]}")
-    for ft in d["remaining_features"]:
-        sc = {None: "", True: ", scales with speed", False: ", fixed in frequency"}
-        print(
-            f"    remaining: {ft['frequency_hz']:.2f} Hz {ft['height_db']:+.1f} dB"
-            f"{sc[ft['scales_with_speed']]}"
-        )
-    if d["not_applicable"]:
-        print("  not applicable: " + ", ".join(x["name"] for x in d["not_applicable"]))
-    for c in d["candidates"][:4]:
-        print(f"    {c['name']:<24} dBIC {c['delta_ic']:9.1f}   LSD {c['log_spectral_db']:.2f} dB")
+    print("\n".join(calibration_console(res)))
     for path in (args.json, args.report):
         if path:
             print(f"wrote {path}")

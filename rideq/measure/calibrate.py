@@ -1,36 +1,46 @@
-"""Close the loop: residual → candidate effects → fit → selection → before/after.
+"""Close the loop: residual → candidate effects → fit → selection → verdict.
 
 For a set of measured spectra of one vehicle (several speeds or positions may
 be combined), every candidate effect of the library
 (:mod:`rideq.vehicles.effects`) is fitted by bounded least squares on the dB
 residual of the lines in the analysis band, weighted by their width in octaves
-(the weights of the log-spectral distance).  A global track-level factor (a
-dB offset, the same for all measurements) is a nuisance parameter of every
-hypothesis, "no effect" included, and so is a white sensor-noise floor N (the
-prediction is c·M + N); both are profiled out by a small Gauss–Newton fit at
-every evaluation.
-
-The track's shape is a nuisance too: a real track never follows the declared
-spectrum exactly, so every hypothesis fits a track-level factor c *and* a
-slope β on the wavenumber, prediction = c·(Ω/Ω_ref)^β·M + N, Ω = 2πf/V
-(reported as ``track_level`` and ``track_slope_db_per_octave`` = 10·log10(2)·β).
+(the weights of the log-spectral distance).  Every hypothesis, "no effect"
+included, fits three nuisances, profiled out by a small Gauss–Newton fit at
+every evaluation: a track level c and a slope β on the wavenumber (a real
+track never follows the declared spectrum exactly) and a white sensor-noise
+floor N, prediction = c·(Ω/Ω_ref)^β·M + N, Ω = 2πf/V (reported as
+``track_level``, ``track_slope_db_per_octave`` = 10·log10(2)·β and
+``noise_floor_psd``).
 
 Model-validity band: the declared track spectrum is zero outside its
 wavelength band [λ_min, λ_max], so at speed V lines below V/λ_max (plus three
 lines of window leakage) are not comparable; they are dropped and the band
-used and the reason are recorded (``band_hz``, ``band_reason``).
+used and the reason are recorded (``band_hz``, ``band_reason``).  Lines of
+instrument artefacts (:mod:`rideq.measure.artefacts`: 16.7/50/60 Hz and
+harmonics) are excluded from the fit and listed in ``artefacts``.
 
-Verdict: ``"explained"`` when nothing is significant and the log-spectral
-distance after the nuisances is within 1.5× the estimation floor (the r.m.s.
-of the lines' own dB scatter), ``"effect"`` when one effect is significant
-and ends within 2× the floor, ``"unexplained"`` otherwise.
+Significance: BIC = n_eff·ln(RSS/Σw) + k·ln(n_eff) with RSS = Σ w r², n_eff
+the number of independent lines (Σw)²/Σw² / 1.5 (Hann lines are correlated
+over its 1.5-bin noise bandwidth) and k the number of fitted parameters
+including the nuisances.  An effect is significant if it lowers the BIC of
+the model it is added to by more than ``threshold`` (default 10: "very
+strong" evidence, Kass & Raftery 1995).
 
-Selection: BIC = n_eff·ln(RSS/Σw) + k·ln(n_eff) with RSS = Σ w r², n_eff the
-number of independent lines (Σw)²/Σw² / 1.5 (Hann lines are correlated over
-its 1.5-bin noise bandwidth) and k the number of fitted parameters including
-the level.  An effect is reported only if it lowers the BIC of "no effect" by
-more than ``threshold`` (default 10: "very strong" evidence, Kass & Raftery
-1995); otherwise ``effect`` is None and ``significant`` False.
+Several effects: forward selection.  After the best significant effect every
+applicable effect is fitted again *on top of it* (starting points from the
+new residual), the best is kept if significant by the same test, and so on
+(at most :data:`MAX_EFFECTS`).
+
+Verdict: consistency is a goodness-of-fit test that knows the estimator's
+statistics (:func:`rideq.measure.residual.goodness_of_fit`: the deviance of
+the Welch lines against a Gamma(ν/2) law, Hann-line correlation included), at
+the level ``alpha`` (default 5 %).  ``"explained"``: nothing significant and
+the declared model (with its nuisances) consistent; ``"effect"``: at least one
+effect significant *and* the final model consistent; ``"unexplained"``:
+otherwise — then ``effect``/``effects`` are empty and the best candidates are
+listed with why each fails.  The test's size does not depend on the record
+length, so neither does the verdict (a threshold on the log-spectral distance
+against the estimation floor F ∝ 1/√T did).
 """
 
 from __future__ import annotations
@@ -45,9 +55,12 @@ from scipy.optimize import least_squares
 from .._progress import report
 from ..errors import InputError
 from ..vehicles.effects import FitContext, applicable, apply_effect, get_effect
+from .artefacts import exclusion_mask, spectrum_lines
 from .residual import (
     ENBW_BINS,
     MeasuredSpectrum,
+    comb_wavelengths,
+    goodness_of_fit,
     log_spectral_distance,
     predict,
     residual_features,
@@ -63,14 +76,24 @@ __all__ = [
     "validity_band",
     "DEFAULT_BAND",
     "VERDICTS",
+    "ALPHA",
+    "MAX_EFFECTS",
 ]
 
 DEFAULT_BAND = (0.5, 20.0)
 
+#: Level of the goodness-of-fit test of the verdict (probability of calling a
+#: correct model inconsistent).
+ALPHA = 0.05
+#: Most effects forward selection keeps.
+MAX_EFFECTS = 3
+#: Candidates listed with why each fails under ``"unexplained"``.
+N_BEST = 5
+
 
 @dataclass
 class Candidate:
-    """A fitted hypothesis."""
+    """A fitted hypothesis (one effect, on top of ``chain`` already kept)."""
 
     name: str
     parameters: dict
@@ -86,11 +109,35 @@ class Candidate:
     slope: float = 0.0  # track-shape exponent β on the wavenumber [-]
     fixed_keys: tuple = ()  # parameters held fixed (reported, not fitted)
     raw: dict = field(default_factory=dict)  # parameters as apply_effect takes them
+    chain: tuple = ()  # ((name, raw), …) of the effects it was fitted on top of
+    gof: dict = field(default_factory=dict)  # goodness of fit (residual.goodness_of_fit)
+    at_bound: tuple = ()  # fitted parameters that ended on a bound
+    errors: dict = field(default_factory=dict)  # error after (LSD, weighted r.m.s.)
 
     @property
     def slope_db_per_octave(self) -> float:
         """Track-shape slope 10·log10(2)·β [dB/octave]."""
         return 10 * math.log10(2) * self.slope
+
+    @property
+    def effects(self) -> tuple:
+        """((name, raw parameters), …) of the whole model: the chain and this effect."""
+        return self.chain + (((self.name, self.raw),) if self.name != "none" else ())
+
+    def why_not(self, threshold: float, alpha: float) -> str:
+        """Why this candidate does not explain the record ("" if it does)."""
+        why = []
+        if self.delta_ic >= -threshold:
+            why.append(f"not significant (dBIC {self.delta_ic:+.1f} > -{threshold:g})")
+        p = self.gof.get("p_value")
+        if p is not None and p < alpha:
+            why.append(
+                f"inconsistent with the measurement (deviance {self.gof['deviance']:.0f} "
+                f"for {self.gof['expected']:.0f} +- {self.gof['sd']:.0f}, p = {p:.2g})"
+            )
+        if self.at_bound:
+            why.append("ends on the bound of " + ", ".join(self.at_bound))
+        return "; ".join(why)
 
     def as_dict(self) -> dict:
         return {
@@ -101,12 +148,18 @@ class Candidate:
             "log_spectral_db": self.log_spectral_db,
             "track_level": self.level,
             "track_slope_db_per_octave": self.slope_db_per_octave,
+            "p_value": self.gof.get("p_value"),
+            "error_after": self.errors,
         }
 
 
 @dataclass
 class CalibrationResult:
-    """Outcome of :func:`calibrate` (see docs/design.md §5 for the JSON form)."""
+    """Outcome of :func:`calibrate` (see docs/calibration.md §4 for the JSON form).
+
+    ``effect``/``effects`` are set only under the verdict ``"effect"``; the
+    best fit is ``best`` in every case (``chosen`` the model the "after"
+    numbers are of: the kept effects, or "no effect")."""
 
     measurements: list[str]
     vehicle: str
@@ -131,17 +184,25 @@ class CalibrationResult:
     #: fit as well, ΔBIC within :data:`INDISTINGUISHABLE_IC`: the data cannot
     #: tell them from the reported one
     indistinguishable: list[Candidate] = field(default_factory=list)
+    #: effects kept by forward selection, in the order they were added (largest
+    #: contribution first); empty unless the verdict is "effect"
+    effects: list[Candidate] = field(default_factory=list)
+    #: significant effects kept, whatever the verdict (for the console/report)
+    kept: list[Candidate] = field(default_factory=list)
+    #: goodness of fit of the final model and of "no effect"
+    gof: dict = field(default_factory=dict)
+    artefacts: list[dict] = field(default_factory=list)
+    threshold: float = 10.0
+    alpha: float = ALPHA
+
+    @property
+    def chosen(self) -> Candidate:
+        return self.kept[-1] if self.kept else self.baseline
 
     def as_dict(self) -> dict:
         """The JSON document of ``rideq calibrate --json``."""
-        eff = None
-        if self.effect is not None:
-            eff = {
-                "name": self.effect.name,
-                "parameters": _jsonable(self.effect.parameters),
-                "uncertainty": _jsonable(self.effect.uncertainty),
-                "indistinguishable": [_jsonable(c.parameters) for c in self.indistinguishable],
-            }
+        effs = [self._effect_dict(c, i == 0) for i, c in enumerate(self.effects)]
+        ch = self.chosen
         return {
             "measurement": (
                 self.measurements[0] if len(self.measurements) == 1 else self.measurements
@@ -153,28 +214,50 @@ class CalibrationResult:
             else [list(b) for b in self.bands],
             "band_reason": self.band_reason,
             "verdict": self.verdict,
+            "goodness_of_fit": {"alpha": self.alpha, **_jsonable(self.gof)},
             "error_before": self.before,
             "error_after": self.after,
             "significant": self.significant,
-            "effect": eff,
-            "candidates": [
-                {
-                    "name": c.name,
-                    "delta_ic": round(c.delta_ic, 3),
-                    "log_spectral_db": round(c.log_spectral_db, 4),
-                    "parameters": _jsonable(c.parameters),
-                }
-                for c in self.candidates
-            ],
-            "track_level": (self.effect or self.baseline).level,
-            "track_slope_db_per_octave": (self.effect or self.baseline).slope_db_per_octave,
+            "effect": effs[0] if effs else None,
+            "effects": effs,
+            "candidates": [self._candidate_dict(c) for c in self.candidates],
+            "artefacts": self.artefacts,
+            "track_level": ch.level,
+            "track_slope_db_per_octave": ch.slope_db_per_octave,
             "not_applicable": self.not_applicable,
             "remaining_features": self.remaining,
-            "noise_floor_psd": (self.effect or self.baseline).noise,
+            "noise_floor_psd": ch.noise,
             "noise_floor_db": self.noise_floor_db,
             "residual_features": self.features,
             "speed_scaling_families": self.families,
         }
+
+    def _effect_dict(self, c: Candidate, first: bool) -> dict:
+        d = {
+            "name": c.name,
+            "parameters": _jsonable(c.parameters),
+            "uncertainty": _jsonable(c.uncertainty),
+            "delta_ic": round(c.delta_ic, 3),
+            "error_after": c.errors,
+            "p_value": c.gof.get("p_value"),
+        }
+        if first:
+            d["indistinguishable"] = [_jsonable(t.parameters) for t in self.indistinguishable]
+        return d
+
+    def _candidate_dict(self, c: Candidate) -> dict:
+        d = {
+            "name": c.name,
+            "delta_ic": round(c.delta_ic, 3),
+            "log_spectral_db": round(c.log_spectral_db, 4),
+            "parameters": _jsonable(c.parameters),
+            "on_top_of": [n for n, _ in c.chain],
+        }
+        if c.gof:
+            d["p_value"] = float(f"{c.gof['p_value']:.4g}")
+        if self.verdict != "effect" and c.gof:
+            d["why_not"] = c.why_not(self.threshold, self.alpha)
+        return d
 
 
 def _jsonable(d: dict) -> dict:
@@ -196,17 +279,16 @@ INDISTINGUISHABLE_IC = 2.0
 
 #: The verdicts in words (console and report say the same).
 VERDICTS = {
-    "explained": "the declared model explains the measurement within the estimation floor",
-    "effect": "one effect is significant and brings the model to the estimation floor",
-    "unexplained": "the residual stays well above the estimation floor: the model misses "
-    "something the effect library does not describe",
+    "explained": "no effect is significant and the declared model is consistent with the "
+    "measurement (goodness of fit at 5 %)",
+    "effect": "significant effect(s), and the model with them is consistent with the "
+    "measurement (goodness of fit at 5 %)",
+    "unexplained": "no model of the library is consistent with the measurement: the model "
+    "misses something the effect library does not describe",
 }
 
 #: Lines of window leakage kept clear of the edge of the track's wavelength band.
 EDGE_LINES = 3
-#: Verdict thresholds: multiples of the estimation floor (dB).
-EXPLAINED_FACTOR = 1.5
-EFFECT_FACTOR = 2.0
 #: Largest track-shape slope fitted [dB/octave].
 MAX_SLOPE_DB = 9.0
 
@@ -239,13 +321,16 @@ def validity_band(meas: MeasuredSpectrum, track, band) -> tuple[tuple[float, flo
 
 
 class _Problem:
-    """Residuals of one hypothesis over all measurements."""
+    """Residuals of one hypothesis (a chain of effects) over all measurements."""
 
-    def __init__(self, vehicle, track, spectra, bands, base_psd=None, output=None):
+    def __init__(self, vehicle, track, spectra, bands, base_psd=None, exclude=None):
         self.vehicle, self.track, self.spectra, self.bands = vehicle, track, spectra, bands
         self.base_psd = base_psd
-        self.output = output
-        self.sel = [m.band(b) for m, b in zip(spectra, bands, strict=True)]
+        exclude = exclude or [()] * len(spectra)
+        self.sel = [
+            m.band(b) & exclusion_mask(m.estimate, ex)
+            for m, b, ex in zip(spectra, bands, exclude, strict=True)
+        ]
         self.f = [m.estimate.frequency[s] for m, s in zip(spectra, self.sel, strict=True)]
         self.S = [m.estimate.psd[s] for m, s in zip(spectra, self.sel, strict=True)]
         self.w = [m.weights(s) for m, s in zip(spectra, self.sel, strict=True)]
@@ -275,9 +360,11 @@ class _Problem:
             "lateral_offset_m": spectra[0].position[1],
         }
 
-    def model(self, name: str | None, params: dict) -> list[np.ndarray]:
-        veh, trk, out = self.vehicle, self.track, self.output
-        if name is not None:
+    def model(self, chain: tuple = ()) -> list[np.ndarray]:
+        """Expected estimates of the declared model with the effects of ``chain``
+        ((name, params), …) applied in order."""
+        veh, trk, out = self.vehicle, self.track, None
+        for name, params in chain:
             veh, trk, o = apply_effect(veh, trk, name, params, self.context)
             out = o or out
         return [
@@ -328,6 +415,15 @@ class _Problem:
         c, beta, n = math.exp(u[0]), float(u[1]), math.exp(u[2])
         return D - 10 * np.log10(c * np.exp(beta * x) * M + n * B), c, n, beta
 
+    def predictions(self, models, level: float, noise: float, slope: float) -> list[np.ndarray]:
+        """c·e^{βx}·M + N·B per measurement."""
+        out, ofs = [], 0
+        for mo, b in zip(models, self.noise_shape, strict=True):
+            g = np.exp(slope * self.x[ofs : ofs + mo.size])
+            ofs += mo.size
+            out.append(mo * level * g + noise * b)
+        return out
+
     def bic(self, rss: float, k: int) -> float:
         return self.n_eff * math.log(rss / np.sum(self.W)) + k * math.log(self.n_eff)
 
@@ -345,8 +441,17 @@ def _untransform(spec, u):
 
 
 def _fit(
-    problem: _Problem, name: str, fixed: dict, starts: list[dict], bounds: dict, max_nfev: int = 80
+    problem: _Problem,
+    name: str,
+    fixed: dict,
+    starts: list[dict],
+    bounds: dict,
+    chain: tuple = (),
+    k_chain: int = 0,
+    max_nfev: int = 80,
 ) -> Candidate:
+    """Fit effect ``name`` (variant ``fixed``) on top of ``chain`` by bounded least
+    squares from the best three of ``starts``."""
     eff = get_effect(name)
     keys = list(eff.params)
     lo = np.array([_transform(eff.params[k], bounds[k][0]) for k in keys])
@@ -362,7 +467,7 @@ def _fit(
 
     def resid(u):
         try:
-            r = problem.residual_db(problem.model(name, params_of(u)))
+            r = problem.residual_db(problem.model(chain + ((name, params_of(u)),)))
         except (ValueError, np.linalg.LinAlgError):
             return np.full(problem.W.size, 1e3)
         return problem.sqw * r
@@ -382,28 +487,14 @@ def _fit(
         if best is None or sol.cost < best.cost:
             best = sol
     p = params_of(best.x)
-    rp, level, noise, beta = problem.nuisance(problem.model(name, p))
+    rp, level, noise, beta = problem.nuisance(problem.model(chain + ((name, p),)))
     rss = float(np.sum(problem.W * rp**2))
-    # parameter uncertainty from the Jacobian, inflated for correlated lines
-    unc = {}
-    try:
-        # sandwich covariance of the octave-weighted fit: the dB residuals have
-        # a common variance σ² (estimated as RSS/Σw), so e_k = √w_k r_k has
-        # variance w_k σ²; adjacent Hann lines are correlated over 1.5 bins
-        J = best.jac
-        sigma2 = rss / np.sum(problem.W)
-        A = np.linalg.pinv(J.T @ J)
-        cov = A @ (J.T * problem.W) @ J @ A * sigma2 * ENBW_BINS
-        for i, k in enumerate(keys):
-            sd = math.sqrt(max(cov[i, i], 0.0))
-            unc[k] = p[k] * sd if eff.params[k].log else sd
-    except (np.linalg.LinAlgError, ValueError):
-        unc = {k: float("nan") for k in keys}
-    k_total = len(keys) + problem.k_nuisance
+    k_total = len(keys) + problem.k_nuisance + k_chain
+    edge = 1e-3 * (hi - lo)
     return Candidate(
         name,
         eff.reported(problem.vehicle, p),
-        unc,
+        _uncertainty(problem, eff, keys, best.jac, p, rss),
         level,
         rss,
         problem.bic(rss, k_total),
@@ -413,7 +504,32 @@ def _fit(
         slope=beta,
         fixed_keys=tuple(eff.fixed_keys),
         raw=p,
+        chain=tuple(chain),
+        at_bound=tuple(
+            k
+            for k, u, a, b, e in zip(keys, best.x, lo, hi, edge, strict=True)
+            if u - a < e or b - u < e
+        ),
     )
+
+
+def _uncertainty(problem, eff, keys, J, p, rss) -> dict:
+    """1σ of the fitted parameters: sandwich covariance of the octave-weighted fit.
+
+    The dB residuals have a common variance σ² (estimated as RSS/Σw), so
+    e_k = √w_k r_k has variance w_k σ²; adjacent Hann lines are correlated over
+    1.5 bins."""
+    try:
+        sigma2 = rss / np.sum(problem.W)
+        A = np.linalg.pinv(J.T @ J)
+        cov = A @ (J.T * problem.W) @ J @ A * sigma2 * ENBW_BINS
+    except (np.linalg.LinAlgError, ValueError):
+        return {k: float("nan") for k in keys}
+    unc = {}
+    for i, k in enumerate(keys):
+        sd = math.sqrt(max(cov[i, i], 0.0))
+        unc[k] = p[k] * sd if eff.params[k].log else sd
+    return unc
 
 
 def calibrate(
@@ -425,8 +541,11 @@ def calibrate(
     threshold: float = 10.0,
     base_psd=None,
     auto_band: bool = True,
+    alpha: float = ALPHA,
+    max_effects: int = MAX_EFFECTS,
+    vehicle_label: str | None = None,
 ) -> CalibrationResult:
-    """Find, fit and select the effect that best explains the measured spectra.
+    """Find, fit and select the effects that explain the measured spectra.
 
     Parameters
     ----------
@@ -434,12 +553,62 @@ def calibrate(
     vehicle, track : the declared model (``track`` None in transmissibility mode)
     band : analysis band [Hz]
     effects : candidate names (default: every registered effect that applies)
-    threshold : BIC improvement over "no effect" required to report an effect
+    threshold : BIC improvement required to keep an effect
     base_psd : callable f → floor PSD for transmissibility mode (seat sensor
         against a floor sensor; the declared model is then a rigid seat)
     auto_band : narrow the band per measurement to where the declared track
         spectrum is defined (:func:`validity_band`)
+    alpha : level of the goodness-of-fit test of the verdict
+    max_effects : most effects kept by forward selection
+    vehicle_label : the vehicle as reported (default ``vehicle.name``; e.g.
+        "no vehicle (transmissibility)" when the sidecar names none)
     """
+    spectra, names, bands, reasons = _validate(
+        spectra, vehicle, track, band, effects, base_psd, auto_band
+    )
+    artefacts, exclude = _artefacts(spectra, bands)
+    problem = _Problem(vehicle, track, spectra, bands, base_psd=base_psd, exclude=exclude)
+    if problem.W.size < 10:
+        raise InputError(f"fewer than 10 measured lines in the band {bands[0]} Hz")
+    base, models0, rp0 = _baseline(problem)
+    feats = _features(problem, rp0)
+    families = speed_scaling_families(
+        [(m.speed, ft) for m, ft in zip(problem.spectra, feats, strict=True)]
+    )
+    ctx = _context(problem, rp0, feats, families)
+    names, skipped = applicable(ctx, names)
+    steps = _forward_selection(problem, names, ctx, base, skipped, threshold, max_effects)
+    cands = [c for step in steps for c in step]
+    kept = [step[0] for step in steps if step and step[0].delta_ic < -threshold]
+    for c in [base, *cands]:
+        _assess(problem, c, models0 if c is base else None)
+    chosen = kept[-1] if kept else base
+    verdict = _verdict(kept, chosen, base, alpha)
+    twins = _twins(steps[0] if steps else [], kept)
+    return _result(
+        problem,
+        vehicle_label or vehicle.name,
+        bands,
+        reasons,
+        base,
+        models0,
+        rp0,
+        feats,
+        families,
+        steps[0] if steps else [],
+        cands,
+        kept,
+        verdict,
+        skipped,
+        twins,
+        artefacts,
+        threshold,
+        alpha,
+    )
+
+
+def _validate(spectra, vehicle, track, band, effects, base_psd, auto_band):
+    """Inputs checked; per-measurement validity bands and their reasons."""
     if not spectra:
         raise InputError("no measured spectra to calibrate against")
     if band[0] <= 0 or band[1] <= band[0]:
@@ -459,17 +628,34 @@ def calibrate(
         bands.append(b)
         if why:
             reasons.append(why)
-    problem = _Problem(vehicle, track, spectra, bands, base_psd=base_psd)
-    if problem.W.size < 10:
-        raise InputError(f"fewer than 10 measured lines in the band {bands[0]} Hz")
+    return spectra, names, bands, reasons
 
-    # baseline: no effect, nuisances only
-    models0 = problem.model(None, {})
+
+def _artefacts(spectra, bands) -> tuple[list[dict], list[tuple]]:
+    """Instrument artefacts of every measurement (time-series ones from the loader,
+    in ``meta["artefacts"]``, and lines in the spectrum), and the line frequencies
+    excluded from the fit per measurement."""
+    found, exclude = [], []
+    speeds = [m.speed for m in spectra]
+    for m, b in zip(spectra, bands, strict=True):
+        arts = [dict(a, measurement=m.name) for a in m.meta.get("artefacts", ())]
+        arts += [dict(a, measurement=m.name) for a in spectrum_lines(m, b, speeds)]
+        found += arts
+        exclude.append(
+            tuple(a["frequency_hz"] for a in arts if a["kind"] == "line" and a.get("excluded"))
+        )
+    return found, exclude
+
+
+def _baseline(problem: _Problem):
+    """ "No effect": the declared model with its nuisances fitted."""
+    models0 = problem.model()
     M0 = np.concatenate(models0)
     if not np.all(np.isfinite(M0)) or not np.any(M0 > 0):
+        b = problem.bands[0]
         raise InputError(
             f"the declared model predicts {'no' if np.all(np.isfinite(M0)) else 'a non-finite'} "
-            f"response in the band {bands[0][0]:g}-{bands[0][1]:g} Hz: check vehicle, track, "
+            f"response in the band {b[0]:g}-{b[1]:g} Hz: check vehicle, track, "
             "direction and position"
         )
     rp0, c0, n0, b0 = problem.nuisance(models0)
@@ -478,42 +664,56 @@ def calibrate(
     base = Candidate(
         "none", {}, {}, c0, rss0, problem.bic(rss0, k0), n_params=k0, noise=n0, slope=b0
     )
+    return base, models0, rp0
 
-    def features_of(r):
-        out, ofs = [], 0
-        for m, f, s in zip(problem.spectra, problem.f, problem.sel, strict=True):
-            n = f.size
-            sigma = m.estimate.db_sigma()[s]
-            out.append(residual_features(f, r[ofs : ofs + n], sigma, m.estimate.resolution))
-            ofs += n
-        return out
 
-    feats = features_of(rp0)
-    families = speed_scaling_families(
-        [(m.speed, ft) for m, ft in zip(problem.spectra, feats, strict=True)]
-    )
-    freqs = []
-    for ft in feats:
-        freqs += ft.frequencies(6)
-    ctx = FitContext(
-        vehicle=vehicle,
-        track=None if trans else track,
+def _features(problem: _Problem, r) -> list:
+    """Residual features (level, slope, peaks, dips) per measurement."""
+    out, ofs = [], 0
+    for m, f, s in zip(problem.spectra, problem.f, problem.sel, strict=True):
+        n = f.size
+        sigma = m.estimate.db_sigma()[s]
+        out.append(residual_features(f, r[ofs : ofs + n], sigma, m.estimate.resolution))
+        ofs += n
+    return out
+
+
+def _context(problem: _Problem, r, feats, families) -> FitContext:
+    """What the effects may know: vehicle, directions, speeds and the residual's
+    features (peaks, speed-scaling families, comb wavelengths, the residual)."""
+    trans = problem.base_psd is not None
+    spectra = problem.spectra
+    freqs = [f for ft in feats for f in ft.frequencies(6)]
+    lines, ofs = [], 0
+    for m, f in zip(spectra, problem.f, strict=True):
+        rr = r[ofs : ofs + f.size]
+        ofs += f.size
+        lines.append((m.speed, f, rr - float(np.median(rr)), m.estimate.db_sigma()[0]))
+    bands = problem.bands
+    lo_hi = (min(b[0] for b in bands), max(b[1] for b in bands))
+    return FitContext(
+        vehicle=problem.vehicle,
+        track=None if trans else problem.track,
         position_m=problem.context["position_m"],
         lateral_offset_m=problem.context["lateral_offset_m"],
         directions=tuple(dict.fromkeys(m.direction for m in spectra)),
         speeds=tuple(m.speed for m in spectra),
-        band=(min(b[0] for b in bands), max(b[1] for b in bands)),
+        band=lo_hi,
         frequencies=tuple(freqs),
         transmissibility=trans,
         peaks=tuple(
-            (m.speed, f)
-            for m, ft in zip(problem.spectra, feats, strict=True)
-            for f in ft.frequencies(3)
+            (m.speed, f) for m, ft in zip(spectra, feats, strict=True) for f in ft.frequencies(3)
         ),
         wavelengths=tuple(f["wavelength_m"] for f in families),
+        comb_wavelengths=tuple(
+            comb_wavelengths(lines, 0.9 * min(m.speed for m in spectra) / lo_hi[1], 80.0)
+        ),
+        residual_lines=tuple(lines),
     )
-    names, skipped = applicable(ctx, names)
 
+
+def _fit_all(problem, names, ctx, skipped, chain=(), k_chain=0) -> list[Candidate]:
+    """Every variant of every effect in ``names`` fitted on top of ``chain``."""
     cands = []
     for k, name in enumerate(names):
         report(k, len(names))  # progress on the terminal when the CLI opened a task
@@ -521,139 +721,215 @@ def calibrate(
         for fixed in eff.choices(ctx):
             try:
                 cand = _fit(
-                    problem, name, fixed, eff.fit_starts(ctx, fixed), eff.fit_bounds(ctx, fixed)
+                    problem,
+                    name,
+                    fixed,
+                    eff.fit_starts(ctx, fixed),
+                    eff.fit_bounds(ctx, fixed),
+                    chain,
+                    k_chain,
                 )
             except InputError as exc:  # the effect cannot act on this vehicle after all
-                skipped.append({"name": name, "reason": str(exc)})
+                if chain == ():
+                    skipped.append({"name": name, "reason": str(exc)})
                 continue
-            cand.delta_ic = cand.bic - base.bic
             cands.append(cand)
     report(len(names), len(names))
-    cands.sort(key=lambda c: c.delta_ic)
+    return cands
 
-    def errors(cand, level=1.0, noise=0.0, slope=0.0):
-        models = problem.model(cand.name, cand.raw) if cand is not None else models0
-        lsd, rel, ofs = [], [], 0
-        for m, f, s, mo, b, sel in zip(
-            problem.spectra,
-            problem.f,
-            problem.S,
-            models,
-            problem.noise_shape,
-            problem.sel,
-            strict=True,
-        ):
-            g = np.exp(slope * problem.x[ofs : ofs + f.size])
-            ofs += f.size
-            pred = mo * level * g + noise * b
-            lsd.append(log_spectral_distance(f, s, pred, weights=m.weights(sel)))
-            rel.append(weighted_rms_error(f, s, pred, m.direction, bands=m.estimate.is_bands))
-        return {
-            "log_spectral_db": float(np.sqrt(np.mean(np.square(lsd)))),
-            "weighted_rms_rel": float(np.mean(rel)),
-        }
 
-    before = errors(None)
-    best = cands[0] if cands and cands[0].delta_ic < -threshold else None
-    twins = (
-        [
-            c
-            for c in cands[1:]
-            if c.name == best.name and c.delta_ic - best.delta_ic < INDISTINGUISHABLE_IC
-        ]
-        if best is not None
-        else []
-    )
-    chosen = best or base
-    after = errors(best, chosen.level, chosen.noise, chosen.slope)
-    for c in cands:
-        c.log_spectral_db = errors(c, c.level, c.noise, c.slope)["log_spectral_db"]
-    noise = float(
-        np.sqrt(
-            np.sum(
-                problem.W
-                * np.concatenate(
-                    [
-                        m.estimate.db_sigma()[s] ** 2
-                        for m, s in zip(problem.spectra, problem.sel, strict=True)
-                    ]
-                )
-            )
-            / np.sum(problem.W)
+def _forward_selection(problem, names, ctx, base, skipped, threshold, max_effects):
+    """Steps of forward selection: each a list of candidates fitted on top of the
+    effects kept so far, best first (ΔBIC against the model they extend); the
+    first of a step is kept when it lowers the BIC by more than ``threshold``."""
+    steps, current = [], base
+    while len(steps) < max_effects:
+        used = {n for n, _ in current.effects}
+        todo = [n for n in names if n not in used]
+        if steps:  # starts from the residual of the model with the effects kept so far
+            r = problem.residual_db(problem.model(current.effects))
+            ctx = _context(problem, r, _features(problem, r), [])
+            todo, _ = applicable(ctx, todo)
+        cands = _fit_all(
+            problem, todo, ctx, skipped, current.effects, current.n_params - problem.k_nuisance
         )
-    )
-    lsd_after = after["log_spectral_db"]
-    if best is None:
-        verdict = "explained" if lsd_after <= EXPLAINED_FACTOR * noise else "unexplained"
-    else:
-        verdict = "effect" if lsd_after <= EFFECT_FACTOR * noise else "unexplained"
-    final = problem.model(best.name, best.raw) if best else models0
-    r_final = problem.nuisance(final)[0] if best else rp0
-    remaining = []
-    if verdict == "unexplained":
-        lams = [f["wavelength_m"] for f in families]
-        for m, ft in zip(problem.spectra, features_of(r_final), strict=True):
-            for pk in sorted(ft.peaks + ft.dips, key=lambda d: -abs(d["height_db"]))[:5]:
-                lam = m.speed / pk["frequency_hz"]
-                scales = None if len(spectra) < 2 else any(abs(lam / x - 1) < 0.03 for x in lams)
-                remaining.append(
-                    {
-                        "measurement": m.name,
-                        "frequency_hz": pk["frequency_hz"],
-                        "height_db": pk["height_db"],
-                        "scales_with_speed": scales,
-                    }
-                )
-    spectra_out = []
-    ofs = 0
-    for m, f, s, m0, m1, b, sel in zip(
-        problem.spectra,
-        problem.f,
-        problem.S,
-        models0,
-        final,
-        problem.noise_shape,
-        problem.sel,
-        strict=True,
+        for c in cands:
+            c.delta_ic = c.bic - current.bic
+        cands.sort(key=lambda c: c.delta_ic)
+        steps.append(cands)
+        if not cands or cands[0].delta_ic >= -threshold:
+            break
+        current = cands[0]
+    return steps
+
+
+def _assess(problem: _Problem, cand: Candidate, models=None) -> None:
+    """Error after (LSD, weighted r.m.s.) and goodness of fit of a candidate."""
+    models = problem.model(cand.effects) if models is None else models
+    preds = problem.predictions(models, cand.level, cand.noise, cand.slope)
+    cand.errors = _errors(problem, preds)
+    cand.log_spectral_db = cand.errors["log_spectral_db"]
+    cand.gof = _gof(problem, preds, cand.n_params)
+
+
+def _errors(problem: _Problem, preds) -> dict:
+    lsd, rel = [], []
+    for m, f, s, pred, sel in zip(
+        problem.spectra, problem.f, problem.S, preds, problem.sel, strict=True
     ):
-        x = problem.x[ofs : ofs + f.size]
-        g = np.exp(chosen.slope * x)
-        ofs += f.size
-        spectra_out.append(
-            {
-                "name": m.name,
-                "frequency": f,
-                "measured": s,
-                "before": m0,
-                # "no effect" with its nuisances (level, shape, noise floor): the
-                # prediction the residual features are computed against
-                "baseline": m0 * base.level * np.exp(base.slope * x) + base.noise * b,
-                "after": m1 * chosen.level * g + chosen.noise * b,
-                "bands": m.estimate.is_bands,
-                "sigma_db": m.estimate.db_sigma()[sel],
-            }
+        lsd.append(log_spectral_distance(f, s, pred, weights=m.weights(sel)))
+        rel.append(weighted_rms_error(f, s, pred, m.direction, bands=m.estimate.is_bands))
+    return {
+        "log_spectral_db": float(np.sqrt(np.mean(np.square(lsd)))),
+        "weighted_rms_rel": float(np.mean(rel)),
+    }
+
+
+def _gof(problem: _Problem, preds, n_params: int) -> dict:
+    """Deviance test of the predictions against every measurement's lines."""
+    parts = [
+        goodness_of_fit(s, p, m.estimate.dof[sel], m.estimate.window)
+        for m, s, p, sel in zip(problem.spectra, problem.S, preds, problem.sel, strict=True)
+    ]
+    D = sum(g["deviance"] for g in parts)
+    mean = max(sum(g["expected"] for g in parts) - n_params, 1.0)
+    var = sum(g["sd"] ** 2 for g in parts)
+    from scipy import stats
+
+    p = float(stats.gamma.sf(D, mean * mean / var, scale=var / mean))
+    return {"deviance": D, "expected": mean, "sd": math.sqrt(var), "p_value": p}
+
+
+def _verdict(kept, chosen, base, alpha) -> str:
+    consistent = chosen.gof["p_value"] >= alpha
+    if not kept:
+        return "explained" if consistent else "unexplained"
+    return "effect" if consistent else "unexplained"
+
+
+def _twins(first_step, kept) -> list[Candidate]:
+    if not kept:
+        return []
+    best = kept[0]
+    return [
+        c
+        for c in first_step[1:]
+        if c.name == best.name and c.delta_ic - best.delta_ic < INDISTINGUISHABLE_IC
+    ]
+
+
+def _noise_floor_db(problem: _Problem) -> float:
+    """Estimation floor F: the octave-weighted r.m.s. of the lines' dB scatter [dB]."""
+    sig2 = np.concatenate(
+        [m.estimate.db_sigma()[s] ** 2 for m, s in zip(problem.spectra, problem.sel, strict=True)]
+    )
+    return float(np.sqrt(np.sum(problem.W * sig2) / np.sum(problem.W)))
+
+
+def _remaining(problem, chosen, families) -> list[dict]:
+    """Residual peaks and dips left by the final model, and whether they scale with
+    speed (across several records)."""
+    r = problem.residual_db(problem.model(chosen.effects))
+    lams = [f["wavelength_m"] for f in families]
+    out = []
+    for m, ft in zip(problem.spectra, _features(problem, r), strict=True):
+        for pk in sorted(ft.peaks + ft.dips, key=lambda d: -abs(d["height_db"]))[:5]:
+            lam = m.speed / pk["frequency_hz"]
+            scales = (
+                None if len(problem.spectra) < 2 else any(abs(lam / x - 1) < 0.03 for x in lams)
+            )
+            out.append(
+                {
+                    "measurement": m.name,
+                    "frequency_hz": pk["frequency_hz"],
+                    "height_db": pk["height_db"],
+                    "scales_with_speed": scales,
+                }
+            )
+    return out
+
+
+def _spectra_out(problem, base, models0, chosen) -> list[dict]:
+    """Measured, declared ("before"), baseline and final ("after") spectra per record."""
+    final = problem.model(chosen.effects) if chosen is not base else models0
+    pb = problem.predictions(models0, base.level, base.noise, base.slope)
+    pa = problem.predictions(final, chosen.level, chosen.noise, chosen.slope)
+    return [
+        {
+            "name": m.name,
+            "frequency": f,
+            "measured": s,
+            "before": m0,
+            # "no effect" with its nuisances (level, shape, noise floor): the
+            # prediction the residual features are computed against
+            "baseline": b0,
+            "after": a1,
+            "bands": m.estimate.is_bands,
+            "sigma_db": m.estimate.db_sigma()[sel],
+        }
+        for m, f, s, m0, b0, a1, sel in zip(
+            problem.spectra, problem.f, problem.S, models0, pb, pa, problem.sel, strict=True
         )
+    ]
+
+
+def _result(
+    problem,
+    label,
+    bands,
+    reasons,
+    base,
+    models0,
+    rp0,
+    feats,
+    families,
+    first,
+    cands,
+    kept,
+    verdict,
+    skipped,
+    twins,
+    artefacts,
+    threshold,
+    alpha,
+):
+    """The CalibrationResult: ``effect``/``effects`` only under the verdict "effect"."""
+    chosen = kept[-1] if kept else base
+    ok = verdict == "effect"
+    ones = [problem.predictions(models0, 1.0, 0.0, 0.0)]
     return CalibrationResult(
         measurements=[m.name for m in problem.spectra],
-        vehicle=vehicle.name,
+        vehicle=label,
         speeds_kmh=[round(m.speed * 3.6, 6) for m in problem.spectra],
         band=tuple(bands[0]),
-        before=before,
-        after=after,
-        significant=best is not None,
-        effect=best,
+        before=_errors(problem, ones[0]),
+        after=chosen.errors,
+        significant=bool(kept),
+        effect=kept[0] if ok else None,
         candidates=cands,
         baseline=base,
         features=[ft.as_dict() for ft in feats],
         families=families,
-        noise_floor_db=noise,
-        spectra=spectra_out,
+        noise_floor_db=_noise_floor_db(problem),
+        spectra=_spectra_out(problem, base, models0, chosen),
         bands=bands,
         band_reason="; ".join(dict.fromkeys(reasons)),
         verdict=verdict,
         not_applicable=skipped,
-        remaining=remaining,
-        indistinguishable=twins,
+        remaining=_remaining(problem, chosen, families) if verdict == "unexplained" else [],
+        indistinguishable=twins if ok else [],
+        effects=list(kept) if ok else [],
+        kept=list(kept),
+        gof={
+            "p_value": chosen.gof["p_value"],
+            "deviance": chosen.gof["deviance"],
+            "expected": chosen.gof["expected"],
+            "sd": chosen.gof["sd"],
+            "p_value_no_effect": base.gof["p_value"],
+        },
+        artefacts=artefacts,
+        threshold=threshold,
+        alpha=alpha,
     )
 
 

@@ -56,6 +56,7 @@ class WelchEstimate:
     noverlap: int
     segments: int
     window: str = "hann"
+    note: str = ""
 
     @property
     def resolution(self) -> float:
@@ -99,7 +100,14 @@ def equivalent_dof(window: np.ndarray, step: int, segments: int) -> float:
 
 
 def welch(
-    x: np.ndarray, fs: float, segment_s: float = 8.0, overlap: float = 0.5, window: str = "hann"
+    x: np.ndarray,
+    fs: float,
+    segment_s: float = 8.0,
+    overlap: float = 0.5,
+    window: str = "hann",
+    detrend: str = "constant",
+    keep: np.ndarray | None = None,
+    min_segments: int = 3,
 ) -> WelchEstimate:
     """Welch PSD of a record with its degrees of freedom.
 
@@ -110,6 +118,11 @@ def welch(
     segment_s : segment length [s] (resolution 1/segment_s Hz)
     overlap : fraction of overlap between segments [-]
     window : scipy window name
+    detrend : per-segment detrending, ``"constant"`` (mean) or ``"linear"`` (drift)
+    keep : boolean per sample; only segments whose samples are all kept are
+        averaged (clipped stretches left out), if at least ``min_segments`` are;
+        ν is then that of so many contiguous segments (a lower bound when they
+        are not contiguous: fewer overlapping pairs)
     """
     x = np.asarray(x, dtype=float)
     if not (np.isfinite(fs) and fs > 0):
@@ -124,24 +137,44 @@ def welch(
     if not 0 <= overlap < 1:
         raise InputError(f"overlap must be in [0, 1), got {overlap!r}")
     nover = int(round(overlap * nper))
-    f, p = signal.welch(
-        x,
-        fs,
-        window=window,
-        nperseg=nper,
-        noverlap=nover,
-        detrend="constant",
-        scaling="density",
-        return_onesided=True,
-    )
     step = nper - nover
     k = 1 + (x.size - nper) // step
+    note = ""
+    if keep is None:
+        f, p = signal.welch(
+            x,
+            fs,
+            window=window,
+            nperseg=nper,
+            noverlap=nover,
+            detrend=detrend,
+            scaling="density",
+            return_onesided=True,
+        )
+    else:
+        f, _, seg = signal.spectrogram(
+            x,
+            fs,
+            window=window,
+            nperseg=nper,
+            noverlap=nover,
+            detrend=detrend,
+            scaling="density",
+            mode="psd",
+        )
+        keep = np.asarray(keep, dtype=bool)
+        good = np.array([bool(np.all(keep[j * step : j * step + nper])) for j in range(k)])
+        if good.sum() >= min_segments:
+            seg, k = seg[:, good], int(good.sum())
+        else:
+            note = f"only {int(good.sum())} segments without clipping: all {k} averaged"
+        p = seg.mean(axis=1)
     nu = equivalent_dof(signal.get_window(window, nper), step, k)
     dof = np.full(f.shape, nu)
     dof[0] = nu / 2  # the mean line is real: half the degrees of freedom
     if nper % 2 == 0:
         dof[-1] = nu / 2  # so is the Nyquist line
-    return WelchEstimate(f, p, dof, float(fs), nper, nover, k, window)
+    return WelchEstimate(f, p, dof, float(fs), nper, nover, k, window, note)
 
 
 def kernel(offsets: np.ndarray, nperseg: int, fs: float, window: str = "hann") -> np.ndarray:

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .artefacts import clean_estimate
 from .estimate import WelchEstimate, welch
 from .io import (
     MAX_ACCELERATION,
@@ -122,12 +123,14 @@ def load_measurement(
     head = set(_header(p))
     series = None
     speed_col = "speed_kmh" in head and head <= _TIME_HEADS
-    _require(md, p, *(("vehicle", "track") if require_model else ()), "position_m")
+    # seat over floor (transmissibility) needs neither vehicle, track nor position
+    _require(md, p, *(("vehicle", "track", "position_m") if require_model else ()))
     if not speed_col:
         _require(md, p, "speed_kmh")
         if md.speed_kmh <= 0:
             raise InputError(f"{md.path or p}: speed_kmh must be > 0 for calibration")
     pieces = None
+    artefacts: list[dict] = []
     if head <= _TIME_HEADS:
         series = read_time_series(p, md)
         if direction not in series.channels:
@@ -149,7 +152,7 @@ def load_measurement(
                 ]
                 est = pieces[0][0]
             else:
-                est = welch(x, fs, segment_s)
+                est, artefacts = clean_estimate(x, fs, segment_s)
         except InputError as exc:  # too short a record for the segment: name the file
             raise InputError(f"{p}: {exc}") from None
         form = "time series"
@@ -176,10 +179,12 @@ def load_measurement(
         )
     if not np.all(np.isfinite(est.psd)) or not np.any(est.psd > 0):
         raise InputError(f"{p}: the spectrum of the record is zero or not finite: no signal")
-    pos = (float(md.position_m), float(md.lateral_offset_m or 0.0), floor_height)
+    pos = (float(md.position_m or 0.0), float(md.lateral_offset_m or 0.0), floor_height)
 
     def spectrum(e, kmh, label, span=None):
         attrs = md.as_attrs()
+        if artefacts:  # instrument artefacts of the record (rideq.measure.artefacts)
+            attrs["artefacts"] = artefacts
         if span is not None:  # the speeds a piece spans: its lines are spread over them
             attrs["speed_range_m_s"] = (span[0] / 3.6, span[1] / 3.6)
         return MeasuredSpectrum(e, kmh / 3.6, pos, direction, label, attrs)

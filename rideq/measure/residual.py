@@ -19,9 +19,11 @@ Definitions (used everywhere in rideq's calibration):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import special, stats
 from scipy.signal import find_peaks
 
 from ..response import frequency_response
@@ -38,6 +40,9 @@ __all__ = [
     "residual_features",
     "speed_scaling_families",
     "floor_density",
+    "goodness_of_fit",
+    "comb_wavelengths",
+    "LINE_CORRELATION",
 ]
 
 ENBW_BINS = 1.5
@@ -216,6 +221,48 @@ def floor_density(est: WelchEstimate):
     return psd
 
 
+#: Correlation of the PSD estimates of lines j bins apart, |Σw²e^{-i2πjn/N}|²/(Σw²)², for
+#: the Hann window: 4/9 at one bin, 1/36 at two, 0 beyond (Welch 1967; Harris 1978).
+LINE_CORRELATION = {"hann": (4 / 9, 1 / 36)}
+
+
+def goodness_of_fit(measured, expected, dof, window: str = "hann", n_params: int = 0) -> dict:
+    """Deviance test of a predicted spectrum against a Welch (or band) estimate.
+
+    Every line of an estimate with ν degrees of freedom is Ŝ = μ·χ²_ν/ν, i.e.
+    Gamma with shape a = ν/2 and mean μ.  The deviance (twice the log-likelihood
+    ratio against the saturated model) of line k is d_k = ν_k (x_k − 1 − ln x_k),
+    x_k = Ŝ_k/μ_k; under the model E[d] = ν (ln a − ψ(a)) and
+    Var[d] = ν² (ψ'(a) − 1/a) exactly.  Adjacent Hann lines are correlated (PSD
+    correlation ρ_j, :data:`LINE_CORRELATION`), and d is quadratic in x − 1, so
+    Var[Σd] = Σ Var[d] · (1 + 2 Σ_j ρ_j²).  The sum D = Σ d_k is referred to a
+    Gamma distribution with that mean (less one per fitted parameter) and
+    variance: p = P(D' ≥ D).  Bands and PSD files are taken as independent lines.
+
+    Unlike a threshold on the log-spectral distance, the test's size does not
+    depend on the record length: a longer record has more degrees of freedom
+    per line, and the statistic's null distribution scales with them.
+
+    Returns dict(deviance, expected, sd, p_value, lines) [-].
+    """
+    S = np.asarray(measured, dtype=float)
+    mu = np.maximum(np.asarray(expected, dtype=float), 1e-300)
+    nu = np.broadcast_to(np.asarray(dof, dtype=float), S.shape)
+    x = S / mu
+    d = nu * (x - 1 - np.log(x))
+    a = nu / 2
+    mean = nu * (np.log(a) - special.digamma(a))
+    var = nu**2 * (special.polygamma(1, a) - 1 / a)
+    rho = LINE_CORRELATION.get(window, ())
+    infl = 1 + 2 * sum(r**2 for r in rho)
+    m = max(float(np.sum(mean)) - n_params, 1.0)
+    v = float(np.sum(var)) * infl
+    D = float(np.sum(d))
+    # Gamma with mean m and variance v: shape m²/v, scale v/m
+    p = float(stats.gamma.sf(D, m * m / v, scale=v / m))
+    return {"deviance": D, "expected": m, "sd": math.sqrt(v), "p_value": p, "lines": int(S.size)}
+
+
 @dataclass
 class Features:
     """Significant features of a residual (dB) spectrum.
@@ -307,3 +354,68 @@ def speed_scaling_families(
                 {"wavelength_m": float(np.mean([a / b for a, b in members])), "members": members}
             )
     return fams
+
+
+def comb_scan(lines, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Harmonic-sum (comb) scan of residual spectra over the wavelength λ [m].
+
+    ``lines``: (speed V [m/s], frequencies [Hz], residual [dB], σ [dB]) per
+    measurement.  For every λ of a logarithmic grid fine enough that the highest
+    harmonic in the band moves by less than half a line between grid points,
+    the matched-filter score Z(λ) = Σ r(n·V/λ) / (σ √N) sums the residual at the
+    N harmonics n·V/λ inside the band (r taken as the larger of the two nearest
+    lines: a line between two bins leaks into both).  A line train of period λ
+    scores √N·h/σ; its sub-harmonic 2λ (half its teeth on lines) √(N/2)·h/σ, its
+    super-harmonic λ/2 as much unless the odd harmonics are missing — so the
+    scan compares λ, 2λ, λ/2 by their odd harmonics.  Returns (λ, Z).
+    """
+    if hi <= lo or not lines:
+        return np.zeros(0), np.zeros(0)
+    rel = min(
+        0.5 * float(np.median(np.diff(f))) / float(f.max()) for _, f, _, _ in lines if f.size > 2
+    )
+    lam = np.exp(np.arange(math.log(lo), math.log(hi), max(rel, 1e-4)))
+    num = np.zeros(lam.size)
+    cnt = np.zeros(lam.size)
+    for V, f, r, sigma in lines:
+        if f.size < 3:
+            continue
+        n_max = int(f.max() * hi / V) + 1
+        n = np.arange(1, n_max + 1)
+        fn = n[None, :] * V / lam[:, None]
+        ok = (fn >= f.min()) & (fn <= f.max())
+        i = np.clip(np.searchsorted(f, fn), 1, f.size - 1)
+        val = np.maximum(r[i - 1], r[i]) - _max2_bias(sigma)
+        num += np.sum(np.where(ok, val / sigma, 0.0), axis=1)
+        cnt += ok.sum(axis=1)
+    Z = np.where(cnt > 0, num / np.sqrt(np.maximum(cnt, 1)), 0.0)
+    return lam, Z
+
+
+def _max2_bias(sigma: float) -> float:
+    """Mean of the larger of two adjacent Hann lines' dB scatter (correlation 4/9 of
+    the PSDs, ≈ 2/3 of the dB values): E max = σ·√((1 − ρ)/π) [dB]."""
+    return sigma * math.sqrt((1 - 2 / 3) / math.pi)
+
+
+def comb_wavelengths(lines, lo: float, hi: float, n: int = 3, z_min: float = 4.0) -> list[float]:
+    """Wavelengths of the strongest line trains in the residual [m]: the ``n``
+    largest local maxima of the comb scan (:func:`comb_scan`) with Z > ``z_min``,
+    3 % apart, each with its sub- and super-harmonic 2λ and λ/2 (the fit decides
+    between them); empty when nothing stands out."""
+    lam, Z = comb_scan(lines, lo, hi)
+    if lam.size < 3:
+        return []
+    idx, _ = find_peaks(Z, height=z_min)
+    picks: list[float] = []
+    for i in idx[np.argsort(-Z[idx])]:
+        if all(abs(lam[i] / p - 1) > 0.03 for p in picks):
+            picks.append(float(lam[i]))
+        if len(picks) == n:
+            break
+    out: list[float] = []
+    for p in picks:
+        for q in (p, 2 * p, p / 2):
+            if lo <= q <= hi and all(abs(q / o - 1) > 0.01 for o in out):
+                out.append(round(q, 4))
+    return out

@@ -6,7 +6,7 @@ import numpy as np
 
 from .html import escape, figure_data_uri, html_page, html_table
 
-__all__ = ["calibration_report"]
+__all__ = ["calibration_report", "calibration_console"]
 
 
 def _spectrum_figure(sp: dict, result) -> str:
@@ -59,17 +59,35 @@ def calibration_report(result, path=None) -> str:
     from ..measure.calibrate import VERDICTS
 
     verdict = f"<p>Verdict: <b>{escape(d['verdict'])}</b> — {escape(VERDICTS[d['verdict']])}.</p>"
-    if eff:
-        fixed = set(result.effect.fixed_keys)
-        chosen = f"<p>Identified effect: <b>{escape(eff['name'])}</b></p>" + html_table(
-            ["parameter", "value", "1-sigma"],
-            [
-                [k, v, "fixed" if k in fixed else eff["uncertainty"].get(k, "")]
-                for k, v in eff["parameters"].items()
-            ],
+    chosen = ""
+    for i, (e, c) in enumerate(zip(d["effects"], result.effects, strict=True)):
+        fixed = set(c.fixed_keys)
+        chosen += (
+            f"<p>Identified effect{'' if i == 0 else ' (on top of the above)'}: "
+            f"<b>{escape(e['name'])}</b> — ΔBIC {e['delta_ic']:.1f}, log-spectral distance "
+            f"after this step {e['error_after']['log_spectral_db']:.2f} dB</p>"
+            + html_table(
+                ["parameter", "value", "1-sigma"],
+                [
+                    [k, v, "fixed" if k in fixed else e["uncertainty"].get(k, "")]
+                    for k, v in e["parameters"].items()
+                ],
+            )
         )
-    else:
-        chosen = "<p><b>No effect is significant.</b></p>"
+    if not eff and d["candidates"] and d["verdict"] == "unexplained":
+        c = d["candidates"][0]
+        chosen += (
+            f"<p>Best candidate — does not explain the record: <b>{escape(c['name'])}</b> "
+            f"({escape(c.get('why_not', ''))})</p>"
+        )
+    elif not eff:
+        chosen += "<p><b>No effect is significant.</b></p>"
+    if d["artefacts"]:
+        chosen += (
+            "<p>Instrument artefacts (excluded from the fit where stated): "
+            + "; ".join(escape(_artefact_text(a)) for a in d["artefacts"])
+            + "</p>"
+        )
     if d["remaining_features"]:
         chosen += (
             "<p>Residual features that remain: "
@@ -141,8 +159,11 @@ def calibration_report(result, path=None) -> str:
             (
                 "Candidates",
                 cands + "<p class='note'>BIC with the track level, a track-shape slope and a "
-                "white sensor-noise floor fitted in every hypothesis; an effect is reported "
-                "when it lowers the BIC by more than 10.</p>",
+                "white sensor-noise floor fitted in every hypothesis; an effect is kept "
+                "when it lowers the BIC by more than 10, and reported when the model with it "
+                "is consistent with the measurement (deviance goodness-of-fit test, "
+                f"p = {d['goodness_of_fit']['p_value']:.3g} against "
+                f"{d['goodness_of_fit']['alpha']:g}).</p>",
             ),
         ],
         subtitle="Measurements: " + ", ".join(result.measurements),
@@ -152,3 +173,109 @@ def calibration_report(result, path=None) -> str:
 
         write_text_atomic(path, html)
     return html
+
+
+def _par_text(k, v, unc: dict, fixed: set) -> str:
+    if not isinstance(v, float):
+        return f"{k} = {v}"
+    if k in fixed:
+        return f"{k} = {v:.4g} (fixed)"
+    u = unc.get(k)
+    return f"{k} = {v:.4g}" + (f" ± {u:.2g}" if u is not None and np.isfinite(u) else "")
+
+
+def calibration_console(result) -> list[str]:
+    """The console lines of ``rideq calibrate``.
+
+    Under ``effect`` the kept effects are "identified", each with parameters,
+    1σ and the error after that step; otherwise the best candidate is printed
+    as "best candidate — does not explain the record" with why it fails."""
+    from ..measure.calibrate import VERDICTS
+
+    d = result.as_dict()
+    b, a = d["error_before"], d["error_after"]
+    used = result.bands[0]
+    out = [
+        f"{', '.join(result.measurements)}: {result.vehicle} at {result.speeds_kmh} km/h, band "
+        f"{used[0]:g}-{used[1]:g} Hz"
+    ]
+    if result.band_reason:
+        out.append(f"  band narrowed: {result.band_reason}")
+    for art in d["artefacts"]:
+        out.append("  artefact: " + _artefact_text(art))
+    out.append(
+        f"  error before: log-spectral {b['log_spectral_db']:.2f} dB, weighted r.m.s. "
+        f"{100 * b['weighted_rms_rel']:.1f} %"
+    )
+    out.append(
+        f"  error after:  log-spectral {a['log_spectral_db']:.2f} dB, weighted r.m.s. "
+        f"{100 * a['weighted_rms_rel']:.1f} %   (estimation noise {d['noise_floor_db']:.2f} dB)"
+    )
+    for i, (e, c) in enumerate(zip(d["effects"], result.effects, strict=True)):
+        pars = ", ".join(
+            _par_text(k, v, e["uncertainty"], set(c.fixed_keys)) for k, v in e["parameters"].items()
+        )
+        step = e["error_after"]["log_spectral_db"]
+        out.append(
+            f"  identified{'' if i == 0 else ' on top'}: {e['name']} ({pars}); "
+            f"dBIC {e['delta_ic']:.1f}, LSD after {step:.2f} dB"
+        )
+        for alt in e.get("indistinguishable", []):  # only what differs from the reported one
+            alt_text = ", ".join(
+                f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+                for k, v in alt.items()
+                if v != e["parameters"].get(k)
+            )
+            out.append(f"    as good (not told apart by the data): {alt_text}")
+    if d["verdict"] != "effect" and d["candidates"]:
+        c = d["candidates"][0]
+        pars = ", ".join(
+            f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+            for k, v in c["parameters"].items()
+        )
+        out.append(f"  best candidate - does not explain the record: {c['name']} ({pars})")
+        if c.get("why_not"):
+            out.append(f"    why: {c['why_not']}")
+    out.append(
+        f"  track shape: level x{d['track_level']:.3g}, slope "
+        f"{d['track_slope_db_per_octave']:+.2f} dB/octave"
+    )
+    g = d["goodness_of_fit"]
+    out.append(
+        f"  goodness of fit: p = {g['p_value']:.3g} (no effect: {g['p_value_no_effect']:.3g}; "
+        f"consistent when p >= {g['alpha']:g})"
+    )
+    out.append(f"  verdict: {d['verdict']} - {VERDICTS[d['verdict']]}")
+    for ft in d["remaining_features"]:
+        sc = {None: "", True: ", scales with speed", False: ", fixed in frequency"}
+        out.append(
+            f"    remaining: {ft['frequency_hz']:.2f} Hz {ft['height_db']:+.1f} dB"
+            f"{sc[ft['scales_with_speed']]}"
+        )
+    if d["not_applicable"]:
+        out.append("  not applicable: " + ", ".join(x["name"] for x in d["not_applicable"]))
+    for c in d["candidates"][:4]:
+        top = f" (on top of {'+'.join(c['on_top_of'])})" if c["on_top_of"] else ""
+        out.append(
+            f"    {c['name']:<24} dBIC {c['delta_ic']:9.1f}   LSD {c['log_spectral_db']:.2f} dB"
+            f"{top}"
+        )
+    return out
+
+
+def _artefact_text(a: dict) -> str:
+    """One line naming an instrument artefact."""
+    where = f" [{a['measurement']}]" if a.get("measurement") else ""
+    if a["kind"] == "line":
+        txt = f"line at {a['frequency_hz']:.4g} Hz ({a['source']})"
+        if a.get("readings"):
+            txt += "; readings: " + " or ".join(a["readings"])
+        return txt + (", excluded from the fit" if a.get("excluded") else "") + where
+    if a["kind"] == "clipping":
+        ex = ", clipped segments left out" if a.get("excluded") else ""
+        return f"clipping: {100 * a['fraction']:.2g} % of samples on the extreme values{ex}{where}"
+    if a["kind"] == "dc_offset":
+        return f"DC offset {a['value_m_s2']:.3g} m/s² (removed per segment){where}"
+    if a["kind"] == "drift":
+        return f"drift {a['change_m_s2']:+.3g} m/s² over the record (detrended per segment){where}"
+    return f"{a['kind']}{where}"

@@ -102,6 +102,10 @@ class FitContext:
     transmissibility : seat-over-floor mode (the track is not modelled)
     peaks : (speed [m/s], frequency [Hz]) of the residual peaks of each measurement
     wavelengths : wavelengths V/f of peaks that scale with speed across measurements [m]
+    comb_wavelengths : wavelengths of line trains found by the comb scan of the
+        residual (with their sub- and super-harmonics) [m]
+    residual_lines : (speed [m/s], frequencies [Hz], residual about its median [dB],
+        σ of a line [dB]) per measurement
     """
 
     vehicle: object
@@ -115,6 +119,8 @@ class FitContext:
     transmissibility: bool = False
     peaks: tuple[tuple[float, float], ...] = ()
     wavelengths: tuple[float, ...] = ()
+    comb_wavelengths: tuple[float, ...] = ()
+    residual_lines: tuple = ()
 
     @property
     def geometry(self):
@@ -695,8 +701,9 @@ def _periodic_bounds(ctx: FitContext, fixed) -> dict:
 
 
 def _periodic_starts(ctx: FitContext, fixed) -> list[dict]:
-    """Wavelengths V/f of the residual peaks and V/Δf of their spacings (a line
-    train), dip fractions from short dips to a sinusoid."""
+    """Wavelengths of the comb scan of the residual (a line train of spacing V/λ,
+    with λ, 2λ and λ/2), the common period of speed-scaling families and n·V/f of
+    the largest residual peaks; dip fractions from short dips to a sinusoid."""
     lo, hi = _periodic_bounds(ctx, fixed)["wavelength_m"]
     peaks = list(ctx.peaks) or [(ctx.speeds[0], f) for f in ctx.frequencies]
     # per measurement, the strongest peaks first; a peak may be harmonic n: λ = n·V/f
@@ -709,9 +716,11 @@ def _periodic_starts(ctx: FitContext, fixed) -> list[dict]:
     for V, fs in list(seen.items())[:3]:
         cands |= {n * V / f for f in fs for n in (1, 2, 3, 4)}
     lams = sorted(round(lam, 3) for lam in cands if lo <= lam <= hi)[:12]
+    comb = [lam for lam in ctx.comb_wavelengths if lo <= lam <= hi]
     return [
         dict(wavelength_m=lam, depth_m=h, dip_fraction=q)
-        for lam in _common_wavelengths(ctx.wavelengths, lo, hi) + lams or [25.0]
+        for lam in list(dict.fromkeys(comb + _common_wavelengths(ctx.wavelengths, lo, hi) + lams))
+        or [25.0]
         for h in (1e-3, 4e-3)
         for q in (0.06, 1.0)
     ]
@@ -890,8 +899,26 @@ def _apply_oor(vehicle, track, p, ctx):
 
 
 def _oor_orders(ctx: FitContext, n_max: int = 2, rtol: float = 0.03) -> list[int]:
-    """Orders n whose line n·V/(πD) falls on a residual peak (within ``rtol``)."""
+    """Orders n whose line n·V/(πD) stands out of the residual, strongest first.
+
+    Every order whose line lies in the band is scanned (not only the largest
+    residual peaks): the residual's largest of the lines within ``rtol`` of
+    n·V/(πD), summed over the measurements in units of a line's σ, must exceed
+    4 (as must its excess over the same statistic's bias).  Falls back to the
+    residual peaks when no residual spectrum is known."""
     D = wheel_diameter(ctx.vehicle)[0]
+    if ctx.residual_lines:
+        score: dict[int, float] = {}
+        for V, f, r, sigma in ctx.residual_lines:
+            f1 = V / (math.pi * D)
+            for n in range(1, int(f.max() / f1) + 1):
+                fn = n * f1
+                near = np.abs(f - fn) <= max(rtol * fn, 1.5 * float(np.median(np.diff(f))))
+                if fn < f.min() or not near.any():
+                    continue
+                score[n] = score.get(n, 0.0) + float(np.max(r[near])) / sigma - 1.0
+        ranked = sorted((s, n) for n, s in score.items() if s > 4.0)[::-1]
+        return [n for _, n in ranked[:n_max]]
     peaks = list(ctx.peaks) or [(ctx.speeds[0], f) for f in ctx.frequencies]
     orders: list[int] = []
     for V, f in peaks:

@@ -15,8 +15,12 @@ M, C, K, Bk, Bc and the output rows of the *true* vehicle (made with
   rolled, in the vertical input of one wheel only;
 * integrates the first-order system with ``scipy.signal.lsim`` (its own state
   space built here from M, C, K, Bk, Bc);
+* optionally adds random forces at points of the carbody (couplings at its
+  ends: a cause outside rideq's effect library), band-limited white noise;
 * adds white sensor noise, an 8th-order Butterworth anti-alias filter at 0.4·fs
-  and decimates.
+  and decimates;
+* :func:`instrument` then spoils the record as a data-acquisition chain can:
+  an electrical line (16.7, 50 Hz), a DC offset, a linear drift, clipping.
 """
 
 from __future__ import annotations
@@ -85,6 +89,7 @@ def record(
     seed=0,
     output=None,
     oor=None,
+    forces=None,
 ):
     """A (time [s], acceleration [m/s²]) record of the true ``vehicle``.
 
@@ -95,7 +100,10 @@ def record(
     forces depend on speed; the beam families' do not).  ``output`` names
     further outputs recorded alongside (e.g. an attachment's ``"seat.z"``):
     the acceleration is then a (k, n) array, the sensor first.  ``oor`` =
-    dict(wheel, order, amplitude, diameter) adds a polygonal wheel.
+    dict(wheel, order, amplitude, diameter) adds a polygonal wheel.  ``forces`` =
+    dict(points=[x, …] [m], rms=[N], band=(f_lo, f_hi) [Hz]) adds independent
+    vertical random forces at carbody points (generalised force = the point's
+    displacement row transposed), white in the band (4th-order Butterworth).
     """
     rng = np.random.default_rng(seed)
     fsim = fs * oversample
@@ -108,7 +116,10 @@ def record(
         V = np.linspace(speed_profile[0], speed_profile[1], n) / 3.6
     Vm = float(np.mean(V))
     z = vehicle.floor_height()
-    lin = vehicle.assemble(Vm, {"sensor": (position_m, 0.0, z)})
+    pts = {"sensor": (position_m, 0.0, z)}
+    for i, xf in enumerate((forces or {}).get("points", ())):
+        pts[f"force{i}"] = (float(xf), 0.0, z)
+    lin = vehicle.assemble(Vm, pts)
     x_lead = np.concatenate([[0.0], np.cumsum(0.5 * (V[1:] + V[:-1]) / fsim)])
     span = float(lin.wheel_positions[0] - lin.wheel_positions.min())
     x_lead = x_lead + span + 5.0
@@ -153,15 +164,29 @@ def record(
             rd = rd + oor["amplitude"] * q * np.cos(q * xw + ph) * V
         u[:, col] = r
         u[:, m_in + col] = rd
-    # state space x = [q, q̇]:  M q̈ + C q̇ + K q = Bk r + Bc ṙ
+    # state space x = [q, q̇]:  M q̈ + C q̇ + K q = Bk r + Bc ṙ (+ Bf F)
     Minv = np.linalg.inv(lin.M)
     N = lin.n
+    Bin = np.hstack([lin.Bk, lin.Bc])
+    if forces:
+        cb = vehicle.family.carbody
+        Bf = np.vstack(
+            [
+                lin.outputs[lin.output_names.index(f"{cb}.force{i}.z")]
+                for i in range(len(forces["points"]))
+            ]
+        ).T
+        sos_f = signal.butter(4, forces.get("band", (0.5, 20.0)), "bandpass", fs=fsim, output="sos")
+        F = signal.sosfilt(sos_f, rng.standard_normal((Bf.shape[1], n)), axis=1)
+        F *= np.atleast_1d(forces["rms"])[:, None] / np.std(F, axis=1, keepdims=True)
+        Bin = np.hstack([Bin, Bf])
+        u = np.hstack([u, F.T])
     A = np.block([[np.zeros((N, N)), np.eye(N)], [-Minv @ lin.K, -Minv @ lin.C]])
-    B = np.vstack([np.zeros((N, 2 * m_in)), np.hstack([Minv @ lin.Bk, Minv @ lin.Bc])])
+    B = np.vstack([np.zeros((N, Bin.shape[1])), Minv @ Bin])
     names = [f"{vehicle.family.carbody}.sensor.{direction}"] + list(output or [])
     rows = lin.outputs[[lin.output_names.index(nm) for nm in names]]
     Cy = rows @ np.hstack([-Minv @ lin.K, -Minv @ lin.C])
-    D = rows @ np.hstack([Minv @ lin.Bk, Minv @ lin.Bc])
+    D = rows @ (Minv @ Bin)
     _, y, _ = signal.lsim((A, B, Cy, D), u, t)
     y = np.atleast_2d(y.T) + noise_rms * rng.standard_normal((len(names), n))
     sos = signal.butter(8, 0.4 * fs, fs=fsim, output="sos")
@@ -171,6 +196,26 @@ def record(
     kmh = V[::oversample][keep:] * 3.6
     y = y[:, keep:]
     return tt, (y[0] if output is None else y), kmh
+
+
+def instrument(y, fs, *, line=None, dc=0.0, drift=0.0, clip=None, seed=0):
+    """The record as a data-acquisition chain may spoil it.
+
+    ``line`` = [(frequency [Hz], amplitude [m/s²]), …] adds sinusoids of random
+    phase (traction supply 16.7 Hz, mains 50 Hz); ``dc`` an offset [m/s²];
+    ``drift`` a linear drift over the record [m/s² from start to end]; ``clip``
+    saturates at ±clip·r.m.s. of the (offset-free) signal.
+    """
+    rng = np.random.default_rng(seed)
+    t = np.arange(y.size) / fs
+    out = np.array(y, dtype=float)
+    for f0, a in line or []:
+        out = out + a * np.sin(2 * np.pi * f0 * t + rng.uniform(0, 2 * np.pi))
+    out = out + dc + drift * t / t[-1]
+    if clip is not None:
+        lim = clip * float(np.std(y))
+        out = np.clip(out, -lim + dc, lim + dc)
+    return out
 
 
 def third_octave_rms(y, fs, centres):
