@@ -40,9 +40,9 @@ __all__ = [
 
 #: Electrical lines an instrument may pick up: base frequency [Hz] → source.
 KNOWN_LINES = {
-    50.0 / 3.0: "traction supply 16.7 Hz",
     50.0: "mains 50 Hz",
     60.0: "mains 60 Hz",
+    50.0 / 3.0: "traction supply 16.7 Hz",
 }
 #: Harmonics of each known line that are looked for.
 N_HARMONICS = 6
@@ -69,6 +69,16 @@ def _is_line(est: WelchEstimate, f0: float) -> tuple[bool, float]:
     return ok, float(np.sum(g[kp - 2 : kp + 3] - bg) * df) if ok else 0.0
 
 
+def _line_train(est: WelchEstimate, f0: float, n_max: int = 8) -> int:
+    """n if at least two of the sub-harmonics j·f0/n (j < n) are lines too (f0 is then
+    harmonic n of a line train, a periodic track's signature), else 0."""
+    for n in range(2, n_max + 1):
+        hits = sum(_is_line(est, j * f0 / n)[0] for j in range(1, n))
+        if hits >= 2:
+            return n
+    return 0
+
+
 def spectrum_lines(meas, band, others=()) -> list[dict]:
     """Electrical lines (:data:`KNOWN_LINES` and harmonics) in a Welch estimate.
 
@@ -86,10 +96,32 @@ def spectrum_lines(meas, band, others=()) -> list[dict]:
             f0 = n * base
             if f0 >= nyq:
                 break
+            if any(abs(o["frequency_hz"] - f0) < est.resolution for o in out):
+                continue  # 50 Hz is also harmonic 3 of 16.7 Hz: named once, as mains
             ok, power = _is_line(est, f0)
             if not ok:
                 continue
-            speeds_other = [o for o in others if abs(o.speed - meas.speed) > 1e-6]
+            train = _line_train(est, f0)
+            if train:  # a harmonic of a train of lines: the track's, not an instrument's
+                out.append(
+                    {
+                        "kind": "line",
+                        "frequency_hz": round(f0, 4),
+                        "source": f"{source} or harmonic {train} of a line train",
+                        "power": power,
+                        "in_band": band[0] <= f0 <= band[1],
+                        "ambiguous": True,
+                        "readings": [
+                            f"harmonic {train} of a line train of spacing {f0 / train:.4g} Hz "
+                            f"(track periodicity of wavelength {train * meas.speed / f0:.3g} m)",
+                            f"instrument line ({source})",
+                        ],
+                        "note": "lines at its sub-harmonics too: left to the fit",
+                        "excluded": False,
+                    }
+                )
+                continue
+            speeds_other = [o for o in others if abs(o.speed - meas.speed) > 1e-6 * meas.speed]
             same = [o for o in speeds_other if _is_line(o.estimate, f0)[0]]
             inside = band[0] <= f0 <= band[1]
             src = source if n == 1 else f"{source}, harmonic {n}"

@@ -355,6 +355,7 @@ class _Problem:
         self.fit_shape = base_psd is None
         n_eff = sum((np.sum(w) ** 2 / np.sum(w**2)) / ENBW_BINS for w in self.w if w.size)
         self.n_eff = float(n_eff)
+        self._cache: dict = {}  # random responses by vehicle-side chain (model())
         self.context = {
             "position_m": spectra[0].position[0],
             "lateral_offset_m": spectra[0].position[1],
@@ -362,14 +363,29 @@ class _Problem:
 
     def model(self, chain: tuple = ()) -> list[np.ndarray]:
         """Expected estimates of the declared model with the effects of ``chain``
-        ((name, params), …) applied in order."""
+        ((name, params), …) applied in order.
+
+        Track-side effects (those that leave the vehicle object as it is: periodic
+        track, out-of-round wheels) re-use the cached random response of the
+        vehicle-side effects of the chain (``predict(cache=…)``): only their lines
+        are computed."""
         veh, trk, out = self.vehicle, self.track, None
+        vkey = []
         for name, params in chain:
-            veh, trk, o = apply_effect(veh, trk, name, params, self.context)
-            out = o or out
+            v2, trk, o = apply_effect(veh, trk, name, params, self.context)
+            if v2 is not veh:
+                vkey.append((name, tuple(sorted((k, repr(v)) for k, v in params.items()))))
+            veh, out = v2, o or out
+        key = (tuple(vkey), out)
+        slot = self._cache.pop(key, None)
+        if slot is None:
+            slot = [{} for _ in self.spectra]
+        self._cache[key] = slot  # most recent last
+        while len(self._cache) > 6:
+            self._cache.pop(next(iter(self._cache)))
         return [
-            predict(veh, trk, m, f, output=out, base_psd=self.base_psd)
-            for m, f in zip(self.spectra, self.f, strict=True)
+            predict(veh, trk, m, f, output=out, base_psd=self.base_psd, cache=c)
+            for m, f, c in zip(self.spectra, self.f, slot, strict=True)
         ]
 
     def residual_db(self, models: list[np.ndarray]) -> np.ndarray:
@@ -636,10 +652,9 @@ def _artefacts(spectra, bands) -> tuple[list[dict], list[tuple]]:
     in ``meta["artefacts"]``, and lines in the spectrum), and the line frequencies
     excluded from the fit per measurement."""
     found, exclude = [], []
-    speeds = [m.speed for m in spectra]
     for m, b in zip(spectra, bands, strict=True):
         arts = [dict(a, measurement=m.name) for a in m.meta.get("artefacts", ())]
-        arts += [dict(a, measurement=m.name) for a in spectrum_lines(m, b, speeds)]
+        arts += [dict(a, measurement=m.name) for a in spectrum_lines(m, b, spectra)]
         found += arts
         exclude.append(
             tuple(a["frequency_hz"] for a in arts if a["kind"] == "line" and a.get("excluded"))

@@ -135,6 +135,7 @@ def predict(
     lines: np.ndarray,
     output: str | None = None,
     base_psd=None,
+    cache: dict | None = None,
 ) -> np.ndarray:
     """The model's expected Welch estimate at ``lines`` for a measurement.
 
@@ -142,13 +143,21 @@ def predict(
     point (a seat-mounted sensor).  ``base_psd`` (callable f → PSD) switches to
     transmissibility mode: the prediction is |T|²·S_base with T the response of
     the output to a unit floor motion — the track is then ignored.
+
+    ``cache``: a dict owned by the caller for one (vehicle, random track part,
+    measurement, lines): the assembled system and the expected estimate of the
+    random part are kept there, so a track-side effect (periodic components,
+    out-of-round wheels: the vehicle and the random spectrum unchanged) only adds
+    its lines through the response at their own frequencies.
     """
+    if cache is not None and "random" in cache:
+        lin, row, random_part = cache["lin"], cache["row"], cache["random"]
+        return random_part + _line_part(lin, track, row, meas, lines)
     x, y, z = meas.position
     z = vehicle.floor_height() if z is None else z
     lin = vehicle.assemble(meas.speed, {"sensor": (x, y, z)})
     name = output or f"{vehicle.family.carbody}.sensor.{meas.direction}"
     row = lin.outputs[[lin.output_index(name)]]
-    lines_comp: list[tuple[float, float]] = []
 
     if base_psd is not None:
         floor = lin.outputs[[lin.output_index(f"{vehicle.family.carbody}.sensor.{meas.direction}")]]
@@ -165,15 +174,24 @@ def predict(
         # |T|²·Ŝ_floor line by line is the like-with-like prediction
         return model_psd(np.asarray(lines, dtype=float))
 
-    random = track.without_periodic()  # the lines go through the kernel below
+    random = track.without_periodic()  # the lines go through the kernel (_line_part)
 
     def model_psd(fg):
         # the sweep kernel itself (NaN, never a finite wrong number, if the model is
         # unstable or its solve fails the accuracy check)
         return track_response(lin, random, np.asarray(fg, dtype=float), rows=row).psd[0]
 
-    # deterministic lines of the track's periodic components (joints, welds), each
-    # through the response at its own frequency
+    random_part = expected_welch(model_psd, lines, meas.estimate)
+    if cache is not None:
+        cache.update(lin=lin, row=row, random=random_part)
+    return random_part + _line_part(lin, track, row, meas, lines)
+
+
+def _line_part(lin, track, row, meas: MeasuredSpectrum, lines) -> np.ndarray:
+    """Expected estimate of the deterministic lines alone: the track's periodic
+    components (joints, welds), each through the response at its own frequency,
+    and the per-wheel lines."""
+    lines_comp: list[tuple[float, float]] = []
     f_top = float(np.max(lines)) + 8 * meas.estimate.resolution
     # a piece of a run at varying speed: its lines are spread over the speeds it spans
     vlo, vhi = meas.meta.get("speed_range_m_s", (meas.speed, meas.speed))
@@ -189,7 +207,11 @@ def predict(
             h = frequency_response(lin, f0, "acceleration", rows=row)[kind][inv, 0]
             lines_comp += [(f, p * abs(hk) ** 2) for (f, p), hk in zip(comp, h, strict=True)]
     lines_comp += _wheel_lines(lin, track, row, speeds, f_top)
-    return expected_welch(model_psd, lines, meas.estimate, line_components=lines_comp)
+    if not lines_comp:
+        return np.zeros(np.shape(lines))
+    return expected_welch(
+        lambda fg: np.zeros(np.shape(fg)), lines, meas.estimate, line_components=lines_comp
+    )
 
 
 def _wheel_lines(lin, track, row, speeds, f_max: float) -> list[tuple[float, float]]:
