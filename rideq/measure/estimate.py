@@ -183,10 +183,29 @@ def kernel(offsets: np.ndarray, nperseg: int, fs: float, window: str = "hann") -
     ∫K dΔf = 1 (Parseval), so E[Ŝ(f)] = ∫ G(ν) K(f − ν) dν for a stationary
     process of one-sided PSD G (aliasing and the negative-frequency image
     ignored) and a line of power P at f₀ contributes P·K(f − f₀).  [1/Hz]
+
+    For the (periodic) Hann window the sum is in closed form,
+    W(θ) = ½D(θ) − ¼D(θ − 2π/N) − ¼D(θ + 2π/N) with the Dirichlet sum
+    D(φ) = Σ_{n<N} e^{−iφn} = (1 − e^{−iφN})/(1 − e^{−iφ}) (Harris 1978), so a
+    kernel costs O(1) per offset instead of O(N); other windows are summed.
     """
+    offs = np.asarray(offsets, dtype=float)
+    if window == "hann":
+        N = nperseg
+        th = 2 * np.pi * offs / fs
+
+        def dirichlet(phi):
+            den = 1 - np.exp(-1j * phi)
+            small = np.abs(den) < 1e-9
+            val = (1 - np.exp(-1j * phi * N)) / np.where(small, 1.0, den)
+            return np.where(small, N, val)
+
+        step = 2 * np.pi / N
+        W = 0.5 * dirichlet(th) - 0.25 * dirichlet(th - step) - 0.25 * dirichlet(th + step)
+        return np.abs(W) ** 2 / (fs * 0.375 * N)  # Σ w² = 3N/8 for the periodic Hann
     w = signal.get_window(window, nperseg)
     n = np.arange(nperseg)
-    ph = np.exp(-2j * np.pi * np.outer(np.asarray(offsets, dtype=float), n) / fs)
+    ph = np.exp(-2j * np.pi * np.multiply.outer(offs, n) / fs)
     return np.abs(ph @ w) ** 2 / (fs * np.sum(w**2))
 
 
@@ -249,8 +268,10 @@ def expected_welch(
     out = np.interp(lines, grid, conv)
     # correct the truncation of the kernel's tails (|Δf| > span) for the flat part
     out /= k.sum()
-    for f0, power in line_components or []:
-        out = out + power * kernel(lines - f0, est.nperseg, est.fs, est.window)
+    if line_components:
+        f0 = np.array([c[0] for c in line_components], dtype=float)
+        pw = np.array([c[1] for c in line_components], dtype=float)
+        out = out + pw @ kernel(lines[None, :] - f0[:, None], est.nperseg, est.fs, est.window)
     return out
 
 

@@ -122,3 +122,16 @@ def test_welch_leaves_clipped_segments_out():
     assert c.segments == a.segments - 1
     ref = welch(x[400:], FS, 8.0)  # the remaining segments are those of x[400:]
     np.testing.assert_allclose(c.psd, ref.psd, rtol=1e-12)
+
+
+def test_hann_kernel_closed_form_equals_the_window_sum():
+    """The O(1) Dirichlet form of the Hann kernel against Σ w[n] e^{−iθn} summed over
+    the periodic Hann window (to rounding, relative to the main-lobe peak)."""
+    from rideq.measure.estimate import kernel
+
+    N, fs = 800, 100.0
+    off = np.linspace(-40.0, 40.0, 4001)
+    w = signal.get_window("hann", N)
+    ref = np.abs(np.exp(-2j * np.pi * np.outer(off, np.arange(N)) / fs) @ w) ** 2
+    ref /= fs * np.sum(w**2)
+    np.testing.assert_allclose(kernel(off, N, fs), ref, rtol=0, atol=1e-12 * ref.max())
