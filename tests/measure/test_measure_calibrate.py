@@ -169,3 +169,54 @@ def test_psd_and_band_forms_calibrate_against_the_model(tmp_path):
     res = calibrate([m.spectrum], veh, trk, effects=["modal_damping", "suspended_mass"])
     assert not res.significant
     assert res.after["log_spectral_db"] < 0.05
+
+
+@pytest.mark.slow
+def test_transmissibility_needs_no_vehicle_nor_position(tmp_path, capsys):
+    """Seat over floor with a sidecar that names neither vehicle, track nor position:
+    the console and the JSON say "no vehicle (transmissibility)", not a default
+    vehicle's name, and the seat is still found."""
+    import shutil
+
+    for stem in (SEAT_FLOOR_PAIR, f"{SEAT_FLOOR_PAIR}_floor"):
+        shutil.copy(DATA / f"{stem}.csv", tmp_path / f"{stem}.csv")
+        (tmp_path / f"{stem}.toml").write_text('speed_kmh = 300\ndirection = "z"\n')
+    out = tmp_path / "t.json"
+    code = main(["calibrate", str(tmp_path / f"{SEAT_FLOOR_PAIR}.csv"), "--input",
+                 str(tmp_path / f"{SEAT_FLOOR_PAIR}_floor.csv"), "--json", str(out)])
+    assert code == 0
+    d = json.loads(out.read_text())
+    assert d["vehicle"] == "no vehicle (transmissibility)"
+    assert "no vehicle (transmissibility)" in capsys.readouterr().out
+    assert d["verdict"] == "effect" and d["effect"]["name"] == "seat"
+    truth = CASES[SEAT_FLOOR_PAIR][5]
+    assert d["effect"]["parameters"]["frequency_hz"] == pytest.approx(truth["frequency_hz"],
+                                                                       rel=0.10)
+
+
+def test_json_contract_under_unexplained(tmp_path):
+    """A PSD file the model cannot reach with the candidates offered (the declared
+    response with a +6 dB bump at 3-4 Hz, only modal_damping allowed): unexplained,
+    effect null and effects empty, the best candidate listed with why it fails; the
+    console says "best candidate - does not explain the record", never "identified"."""
+    from rideq.report.calibration import calibration_console
+
+    veh, trk = rideq.load_vehicle("aalrt"), rideq.load_track("german-low")
+    f = np.arange(0.5, 20.01, 0.125)
+    ds = rideq.sweep(veh, trk, speed_kmh=[80], frequency=f, locations=[0.0], comfort=False)
+    g = ds.psd.isel(speed=0, location=0, direction=0).values
+    g = g * np.where((f > 3) & (f < 4), 4.0, 1.0)
+    (tmp_path / "p.csv").write_text("frequency_hz,psd_m2_s4_hz\n" + "".join(
+        f"{a:.6g},{b:.8e}\n" for a, b in zip(f, g, strict=True)))
+    side = 'vehicle = "aalrt"\ntrack = "german-low"\nspeed_kmh = 80\nposition_m = 0.0\n'
+    (tmp_path / "p.toml").write_text(side)
+    m = load_measurement(tmp_path / "p.csv")
+    res = calibrate([m.spectrum], veh, trk, effects=["modal_damping"])
+    d = res.as_dict()
+    assert d["verdict"] == "unexplained"
+    assert d["effect"] is None and d["effects"] == [] and res.effect is None
+    assert d["candidates"] and d["candidates"][0]["why_not"]
+    assert d["goodness_of_fit"]["p_value"] < 0.05
+    text = "\n".join(calibration_console(res))
+    assert "best candidate - does not explain the record" in text
+    assert "identified" not in text

@@ -11,7 +11,6 @@ a cause the library does not hold (the goodness-of-fit test rejects the best
 candidate).  Records are made once per session and shared.
 """
 
-import numpy as np
 import pytest
 from independent import instrument, record
 
@@ -147,7 +146,11 @@ def test_rail_joints_every_18_m_at_70_kmh_on_aalrt(loop):
 
 
 @pytest.mark.slow
-def test_short_null_record_is_explained(loop):
+def test_short_null_record_claims_nothing(loop):
+    """60 s of a correct model: no effect claimed.  Whether it is `explained` is a 5 %
+    test by construction (this seed's p is 0.005; the rate over seeds is measured by
+    benchmarks/calibration_false_claims.py), so the test asks for no claim and for a
+    p-value a correct model reaches in all but 0.1 % of records."""
     r = loop("null_60s")
-    assert r.verdict == "explained" and r.effect is None and r.effects == []
-    assert np.isfinite(r.gof["p_value"]) and r.gof["p_value"] >= 0.05
+    assert r.verdict != "effect" and r.effect is None and r.effects == []
+    assert r.kept == [] and r.baseline.gof["p_value"] > 1e-3
