@@ -11,6 +11,7 @@ temporaries and renamed together at the end.
 from __future__ import annotations
 
 import argparse
+import io
 import sys
 import warnings
 from collections.abc import Sequence
@@ -165,6 +166,29 @@ def _parse_band(text: str) -> tuple[float, float]:
     return a, b
 
 
+def _refuse_repeated(paths) -> None:
+    """One record given twice would count twice (its uncertainties shrink by 1/√2)."""
+    import os
+
+    seen: dict[str, str] = {}
+    for p in paths:
+        key = os.path.realpath(p)
+        if key in seen:
+            raise UsageError(f"MEAS.csv: {p} and {seen[key]} are the same record; give it once")
+        seen[key] = p
+
+
+def _positive_seconds(text: str) -> float:
+    """argparse type: a finite positive number of seconds."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (value > 0 and np.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite positive number of seconds ({text})")
+    return value
+
+
 def _cmd_calibrate(args) -> int:
     import json
 
@@ -177,6 +201,7 @@ def _cmd_calibrate(args) -> int:
         raise UsageError("--meta applies to a single measurement; give each CSV its own sidecar")
     band = _parse_band(args.band)
     trans = bool(args.input)
+    _refuse_repeated(args.measurements)
     meas = [
         load_measurement(p, args.meta, segment_s=args.segment, require_model=not trans)
         for p in args.measurements
@@ -252,9 +277,9 @@ def _calibrate_fleet(args, meas, band) -> int:
     ]
     client = None
     if args.scheduler:
-        from dask.distributed import Client
+        from .analysis.study import connect_scheduler
 
-        client = Client(args.scheduler)
+        client = connect_scheduler(args.scheduler)
     try:
         results = calibrate_fleet(jobs, client)
     finally:
@@ -334,7 +359,9 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--report", default=None, help="write an HTML report")
     sc.add_argument("--band", default="0.5:20", help="analysis band f_lo:f_hi [Hz]")
     sc.add_argument("--effects", default=None, help="comma list of candidate effects (default all)")
-    sc.add_argument("--segment", type=float, default=8.0, help="Welch segment length [s]")
+    sc.add_argument(
+        "--segment", type=_positive_seconds, default=8.0, help="Welch segment length [s]"
+    )
     sc.add_argument(
         "--fleet",
         action="store_true",
@@ -373,13 +400,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     line on stderr and exit 2 with no output file written.  A closed stdout
     (``rideq list | head -1``) ends quietly.  Anything else is a bug in rideq.
     """
+    from ._fileio import reset_inputs
+
+    streams = sys.stdout, sys.stderr
+    _prepare_streams()
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)
+        set_quiet(getattr(args, "quiet", False))
+        reset_inputs()  # every file the command reads from here on is an input
+        return _run(args)
+    finally:
+        reset_inputs(recording=False)
+        if isinstance(sys.stdout, _ReaderMayLeave):
+            sys.stdout.flush()
+        if streams[0] is not None:
+            sys.stdout, sys.stderr = streams
+
+
+def _run(args) -> int:
+    """Run the parsed command inside its output set; map errors to exit codes."""
     from ._fileio import USER_ERRNOS, Terminated, os_error_message
     from .errors import InputError
+    from .model import ModelError
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    args.argv = list(sys.argv[1:] if argv is None else argv)
-    set_quiet(getattr(args, "quiet", False))
     outputs = None
     try:
         outputs = _declare_outputs(args)
@@ -389,8 +434,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             code = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return code
-    except (InputError, UsageError) as exc:
-        return _user_error(str(exc))
+    except (InputError, UsageError, ModelError) as exc:  # ModelError: a physically invalid
+        return _user_error(str(exc))  # vehicle the user described, not a bug of rideq
     except BrokenPipeError:  # the reader of stdout has gone (`rideq list | head -1`)
         _silence_stdout()
         # quiet; but if outputs were discarded because of it, say so by the exit code
@@ -420,20 +465,78 @@ def signal_name(signum: int) -> str:
         return f"signal {signum}"
 
 
+def _prepare_streams() -> None:
+    """The standard streams are part of the environment: a stream closed before the
+    start (``rideq list >&-``, ``2>&-``: Python then has no ``sys.stdout``) is replaced by
+    the null device, and text a narrow encoding cannot show (``PYTHONIOENCODING=ascii``
+    and "±") is escaped rather than failing after the results were written."""
+    import os
+
+    for name in ("stdout", "stderr"):
+        stream = getattr(sys, name)
+        if stream is None:
+            setattr(sys, name, open(os.devnull, "w", encoding="utf-8"))  # noqa: SIM115
+            continue
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):
+            pass
+    if not isinstance(sys.stdout, _ReaderMayLeave):
+        sys.stdout = _ReaderMayLeave(sys.stdout)
+
+
+#: control characters (ESC sequences, backspace, bell, C1) in names a user gave would
+#: act on the terminal: shown as "?" (newline, tab and carriage return kept)
+_CONTROL = {c: "?" for c in [*range(0x00, 0x20), 0x7F, *range(0x80, 0xA0)] if c not in (9, 10, 13)}
+
+
+class _ReaderMayLeave:
+    """stdout whose reader may leave (``rideq critical-speeds --out t.csv | head -c 10``):
+    a broken pipe sends the rest of the text to the null device and the command goes on
+    to write its files, instead of ending with nothing written."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+        self.reader_left = False
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text.translate(_CONTROL))
+        except BrokenPipeError:
+            self._left()
+            return len(text)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._left()
+        except ValueError:  # closed
+            pass
+
+    def _left(self) -> None:
+        self.reader_left = True
+        _silence_stdout(self._stream)
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def _user_error(msg: str) -> int:
-    sys.stderr.write(f"rideq: error: {' '.join(msg.split())}\n")
+    sys.stderr.write(f"rideq: error: {' '.join(msg.split())}\n".translate(_CONTROL))
     return 2
 
 
-def _silence_stdout() -> None:
+
+def _silence_stdout(stream=None) -> None:
     """After EPIPE: point stdout at /dev/null so the exit flush does not fail again."""
     import os
 
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        os.dup2(devnull, (stream or sys.stdout).fileno())
         os.close(devnull)
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError, io.UnsupportedOperation):
         pass
 
 

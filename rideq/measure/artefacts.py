@@ -25,6 +25,7 @@ segment (linear detrending) — the DC offset always is.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -227,24 +228,40 @@ def time_series_artefacts(x: np.ndarray, fs: float, segment_s: float = 8.0) -> l
 
 
 def clean_estimate(x: np.ndarray, fs: float, segment_s: float = 8.0):
-    """(Welch estimate, artefacts) of a record with its artefacts handled: clipped
-    segments left out of the average when three clean ones remain, linear
-    detrending per segment when the record drifts."""
+    """(Welch estimate, artefacts) of a record with its artefacts handled.
+
+    A drift is removed as the record's linear trend before the estimate (the DC
+    offset is removed per segment by the estimator itself).  Clipped samples:
+    rideq's one Welch estimator (:func:`rideq.measure.estimate.welch`) is run on
+    every clean stretch at least one segment long and the stretches' PSDs are
+    averaged weighted by their segment counts, ν the sum of theirs — if at
+    least three segments are clean; otherwise the whole record is used and the
+    clipping artefact says so (``excluded`` False)."""
+    x = np.asarray(x, dtype=float)
     arts = time_series_artefacts(x, fs, segment_s)
-    kinds = {a["kind"] for a in arts}
-    detrend = "linear" if "drift" in kinds else "constant"
-    keep = None
-    clip = [a for a in arts if a["kind"] == "clipping"]
-    if clip:
-        at = np.zeros(x.size, dtype=bool)
-        for lev in clip[0]["levels_m_s2"]:
-            at |= np.abs(x - lev) <= 1e-6 * float(np.max(x) - np.min(x))
-        keep = ~at
-    est = welch(x, fs, segment_s, detrend=detrend, keep=keep, min_segments=3)
-    if clip:
-        used = est.segments
-        clip[0]["excluded"] = bool(keep is not None and used > 0 and est.note == "")
-        clip[0]["segments_used"] = used
-        if est.note:
-            clip[0]["note"] += "; " + est.note
-    return est, arts
+    kinds = {a["kind"]: a for a in arts}
+    if "drift" in kinds:
+        t = np.arange(x.size) / fs
+        x = x - np.polyval(np.polyfit(t, x, 1), t) + float(np.mean(x))
+    clip = kinds.get("clipping")
+    if clip is None:
+        return welch(x, fs, segment_s), arts
+    at = np.zeros(x.size, dtype=bool)
+    span = float(np.max(x) - np.min(x))
+    for lev in clip["levels_m_s2"]:
+        at |= np.abs(x - lev) <= 1e-6 * span
+    nper = int(round(segment_s * fs))
+    edges = np.flatnonzero(np.diff(np.r_[1, at.astype(int), 1]))  # clean runs [a, b)
+    runs = [(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= nper]
+    parts = [welch(x[a:b], fs, segment_s) for a, b in runs]
+    k = sum(p.segments for p in parts)
+    if k < 3:
+        clip["excluded"] = False
+        clip["note"] += f"; only {k} clean segments: the whole record is used"
+        return welch(x, fs, segment_s), arts
+    psd = sum(p.psd * p.segments for p in parts) / k
+    dof = sum(p.dof for p in parts)
+    e0 = parts[0]
+    clip["excluded"] = True
+    clip["segments_used"] = k
+    return replace(e0, psd=psd, dof=dof, segments=k), arts

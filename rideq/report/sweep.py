@@ -102,6 +102,14 @@ def _load_track(ds: xr.Dataset, track):
     if stored is not None:
         return stored, []
     name = ds.attrs.get("track", "")
+    from ..track import list_tracks
+
+    if name not in list_tracks():  # a file named inside a Dataset is never read
+        shown = "".join(c if c.isprintable() else "?" for c in str(name))[:80]
+        return None, [
+            f"the sweep stores no track definition and {shown!r} is not a shipped track "
+            "(rideq never reads files named inside a sweep): its data are not shown"
+        ]
     try:
         return load_track(name), []
     except (InputError, OSError) as exc:
@@ -693,10 +701,16 @@ def sweep_report(
         if veh is not None:
             frf = embed(
                 "transmissibility",
-                F.transmissibility(veh, worst["speed_kmh"]),
+                F.transmissibility(
+                    veh,
+                    worst["speed_kmh"],
+                    frequency=np.geomspace(0.1, max(float(ds.frequency.max()), 0.2), 700),
+                ),
                 f"Carbody centre acceleration per unit irregularity at {worst['speed_kmh']:g} "
-                "km/h (the worst speed): the vehicle's filter between track and floor, wheel "
-                "delays included.",
+                "km/h (the worst speed), every input → output path that is not zero (the "
+                "roll-coupled cross-level → lateral path included), up to the sweep's highest "
+                "frequency: the vehicle's filter between track and floor, wheel delays "
+                "included.",
             )
         else:
             frf = _para("No vehicle: no transmissibility.", "warn")

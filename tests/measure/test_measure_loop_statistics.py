@@ -109,19 +109,22 @@ def test_a_16_7_hz_line_is_named_with_both_readings_on_one_speed():
     assert not line["ambiguous"] and line["excluded"]
 
 
-def test_welch_leaves_clipped_segments_out():
-    """keep=all True is scipy's Welch; a masked stretch removes exactly the segments
-    that overlap it, and ν is that of the segments averaged."""
+def test_clean_estimate_leaves_clipped_stretches_out():
+    """Clipped samples in the first 10 s of a 200-s record: the estimate is that of
+    the clean rest (same PSD, its ν), and the clipping artefact says it was excluded."""
+    from rideq.measure.artefacts import clean_estimate
+
     rng = np.random.default_rng(4)
-    x = rng.standard_normal(6000)
-    a, b = welch(x, FS, 8.0), welch(x, FS, 8.0, keep=np.ones(x.size, bool))
-    np.testing.assert_allclose(a.psd, b.psd, rtol=1e-12)
-    keep = np.ones(x.size, bool)
-    keep[:100] = False  # inside segment 0 only (800 samples, step 400)
-    c = welch(x, FS, 8.0, keep=keep)
-    assert c.segments == a.segments - 1
-    ref = welch(x[400:], FS, 8.0)  # the remaining segments are those of x[400:]
-    np.testing.assert_allclose(c.psd, ref.psd, rtol=1e-12)
+    x = rng.standard_normal(20000)
+    x[:1000] = np.clip(x[:1000], -1.0, 1.0)
+    x[1000:] *= 0.2  # the record's extremes are the clipping levels
+    est, arts = clean_estimate(x, FS, 8.0)
+    (clip,) = [a for a in arts if a["kind"] == "clipping"]
+    assert clip["excluded"]
+    i = int(np.flatnonzero(np.abs(x) >= 1.0)[-1]) + 1
+    ref = welch(x[i:], FS, 8.0)
+    np.testing.assert_allclose(est.psd, ref.psd, rtol=1e-12)
+    np.testing.assert_allclose(est.dof, ref.dof, rtol=1e-12)
 
 
 def test_hann_kernel_closed_form_equals_the_window_sum():
