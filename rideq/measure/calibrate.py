@@ -58,6 +58,7 @@ from ..vehicles.effects import FitContext, applicable, apply_effect, get_effect
 from .artefacts import exclusion_mask, spectrum_lines
 from .residual import (
     ENBW_BINS,
+    MODEL_FORM_DB,
     MeasuredSpectrum,
     comb_wavelengths,
     goodness_of_fit,
@@ -355,6 +356,7 @@ class _Problem:
         self.fit_shape = base_psd is None
         n_eff = sum((np.sum(w) ** 2 / np.sum(w**2)) / ENBW_BINS for w in self.w if w.size)
         self.n_eff = float(n_eff)
+        self.model_db = MODEL_FORM_DB
         self._cache: dict = {}  # random responses by vehicle-side chain (model())
         self.context = {
             "position_m": spectra[0].position[0],
@@ -560,6 +562,7 @@ def calibrate(
     alpha: float = ALPHA,
     max_effects: int = MAX_EFFECTS,
     vehicle_label: str | None = None,
+    model_db: float = MODEL_FORM_DB,
 ) -> CalibrationResult:
     """Find, fit and select the effects that explain the measured spectra.
 
@@ -578,12 +581,14 @@ def calibrate(
     max_effects : most effects kept by forward selection
     vehicle_label : the vehicle as reported (default ``vehicle.name``; e.g.
         "no vehicle (transmissibility)" when the sidecar names none)
+    model_db : model-form allowance of the goodness-of-fit test [dB r.m.s. per line]
     """
     spectra, names, bands, reasons = _validate(
         spectra, vehicle, track, band, effects, base_psd, auto_band
     )
     artefacts, exclude = _artefacts(spectra, bands)
     problem = _Problem(vehicle, track, spectra, bands, base_psd=base_psd, exclude=exclude)
+    problem.model_db = float(model_db)
     if problem.W.size < 10:
         raise InputError(f"fewer than 10 measured lines in the band {bands[0]} Hz")
     base, models0, rp0 = _baseline(problem)
@@ -803,7 +808,7 @@ def _errors(problem: _Problem, preds) -> dict:
 def _gof(problem: _Problem, preds, n_params: int) -> dict:
     """Deviance test of the predictions against every measurement's lines."""
     parts = [
-        goodness_of_fit(s, p, m.estimate.dof[sel], m.estimate.window)
+        goodness_of_fit(s, p, m.estimate.dof[sel], m.estimate.window, model_db=problem.model_db)
         for m, s, p, sel in zip(problem.spectra, problem.S, preds, problem.sel, strict=True)
     ]
     D = sum(g["deviance"] for g in parts)

@@ -41,6 +41,8 @@ __all__ = [
     "speed_scaling_families",
     "floor_density",
     "goodness_of_fit",
+    "effective_dof",
+    "MODEL_FORM_DB",
     "comb_wavelengths",
     "LINE_CORRELATION",
 ]
@@ -248,7 +250,30 @@ def floor_density(est: WelchEstimate):
 LINE_CORRELATION = {"hann": (4 / 9, 1 / 36)}
 
 
-def goodness_of_fit(measured, expected, dof, window: str = "hann", n_params: int = 0) -> dict:
+#: Model-form allowance of the goodness-of-fit test [dB r.m.s. per line]: a linear
+#: frequency-domain model of a vehicle is not expected to match a record more
+#: closely than this, however long the record (a stated allowance, not fitted).
+MODEL_FORM_DB = 0.5
+
+
+def effective_dof(dof, model_db: float = MODEL_FORM_DB) -> np.ndarray:
+    """ν_eff with Var ln(χ²_ν_eff/ν_eff) = Var ln(χ²_ν/ν) + (model_db·ln10/10)²:
+    ψ'(ν_eff/2) = ψ'(ν/2) + s² solved by Newton on ln a (ψ' decreasing, convex)."""
+    nu = np.asarray(dof, dtype=float)
+    s2 = (model_db * math.log(10) / 10) ** 2
+    if s2 == 0:
+        return nu
+    target = special.polygamma(1, nu / 2) + s2
+    a = np.maximum(1 / target, 0.05)  # ψ'(a) ≈ 1/a for large a
+    for _ in range(60):
+        f = special.polygamma(1, a) - target
+        a = np.clip(a - f / special.polygamma(2, a), 1e-3, None)
+    return 2 * a
+
+
+def goodness_of_fit(
+    measured, expected, dof, window: str = "hann", n_params: int = 0, model_db: float = 0.0
+) -> dict:
     """Deviance test of a predicted spectrum against a Welch (or band) estimate.
 
     Every line of an estimate with ν degrees of freedom is Ŝ = μ·χ²_ν/ν, i.e.
@@ -264,12 +289,16 @@ def goodness_of_fit(measured, expected, dof, window: str = "hann", n_params: int
     Unlike a threshold on the log-spectral distance, the test's size does not
     depend on the record length: a longer record has more degrees of freedom
     per line, and the statistic's null distribution scales with them.
+    ``model_db`` adds a model-form allowance [dB r.m.s. per line] to the lines'
+    own log scatter (ν replaced by :func:`effective_dof`).
 
     Returns dict(deviance, expected, sd, p_value, lines) [-].
     """
     S = np.asarray(measured, dtype=float)
     mu = np.maximum(np.asarray(expected, dtype=float), 1e-300)
     nu = np.broadcast_to(np.asarray(dof, dtype=float), S.shape)
+    if model_db:
+        nu = effective_dof(nu, model_db)
     x = S / mu
     d = nu * (x - 1 - np.log(x))
     a = nu / 2
