@@ -490,20 +490,9 @@ def _fit(
             return np.full(problem.W.size, 1e3)
         return problem.sqw * r
 
-    # coarse scan of the starts, then polish the best three
-    scored = []
-    for s in starts:
-        u0 = np.clip([_transform(eff.params[k], s[k]) for k in keys], lo, hi)
-        u0 = np.minimum(np.maximum(u0, lo + 1e-9 * (hi - lo)), hi - 1e-9 * (hi - lo))
-        scored.append((float(np.sum(resid(u0) ** 2)), u0))
-    scored.sort(key=lambda t: t[0])
-    best = None
-    for _, u0 in scored[:3]:
-        sol = least_squares(
-            resid, u0, bounds=(lo, hi), x_scale="jac", max_nfev=max_nfev, diff_step=1e-3
-        )
-        if best is None or sol.cost < best.cost:
-            best = sol
+    best = _polish(
+        resid, [[_transform(eff.params[k], s[k]) for k in keys] for s in starts], lo, hi, max_nfev
+    )
     p = params_of(best.x)
     rp, level, noise, beta = problem.nuisance(problem.model(chain + ((name, p),)))
     rss = float(np.sum(problem.W * rp**2))
@@ -529,6 +518,25 @@ def _fit(
             if u - a < e or b - u < e
         ),
     )
+
+
+def _polish(resid, starts, lo, hi, max_nfev):
+    """Coarse scan of the starts (transformed parameters), then bounded least
+    squares from the best three; the best solution."""
+    scored = []
+    for u in starts:
+        u0 = np.clip(u, lo, hi)
+        u0 = np.minimum(np.maximum(u0, lo + 1e-9 * (hi - lo)), hi - 1e-9 * (hi - lo))
+        scored.append((float(np.sum(resid(u0) ** 2)), u0))
+    scored.sort(key=lambda t: t[0])
+    best = None
+    for _, u0 in scored[:3]:
+        sol = least_squares(
+            resid, u0, bounds=(lo, hi), x_scale="jac", max_nfev=max_nfev, diff_step=1e-3
+        )
+        if best is None or sol.cost < best.cost:
+            best = sol
+    return best
 
 
 def _uncertainty(problem, eff, keys, J, p, rss) -> dict:
