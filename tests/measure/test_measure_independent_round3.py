@@ -148,7 +148,8 @@ def test_rail_joints_every_18_m_at_70_kmh_on_aalrt(loop):
 @pytest.mark.slow
 def test_short_null_record_claims_nothing(loop):
     """60 s of a correct model: no effect claimed.  Whether it is `explained` is a 5 %
-    test by construction (this seed's p is 0.005; the rate over seeds is measured by
+    test by construction (this seed's p is 0.086 with the 0.5-dB model-form
+    allowance, 0.005 without; the rate over seeds is measured by
     benchmarks/calibration_false_claims.py), so the test asks for no claim and for a
     p-value a correct model reaches in all but 0.1 % of records."""
     r = loop("null_60s")
