@@ -26,8 +26,8 @@ import numpy as np
 from scipy import special, stats
 from scipy.signal import find_peaks
 
+from ..excitation import track_response, wheel_line_powers
 from ..response import frequency_response
-from ..speedsweep import track_response, wheel_line_powers
 from .estimate import WelchEstimate, band_edges, expected_bands, expected_welch
 
 __all__ = [

@@ -12,6 +12,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from reliability_helpers import ROOT, assert_user_error, cli_env, run_main, snapshot
@@ -248,3 +249,58 @@ def test_vehicle_files_that_load_and_fail_later_are_one_line(work, capsys, old, 
     code, _, err = run_main([*SWEEP, "--vehicle", "v.toml"], capsys)
     assert_user_error(code, err, word, "duplicate body name")
     assert snapshot(work) == before
+
+
+def test_a_sidecar_path_never_falls_back_to_the_working_folder(work, capsys):
+    """The sidecar names veh.toml; its folder lacks it, the working folder has one."""
+    (work / "rec").mkdir()
+    shutil.copy(ROOT / "data" / "vehicles" / "aalrt.toml", work / "veh.toml")
+    rows = "".join(f"{i / 100},{math.sin(1.7 * i):.6f}\n" for i in range(3000))
+    (work / "rec" / "m.csv").write_text("time_s,az_m_s2\n" + rows)
+    (work / "rec" / "m.toml").write_text(
+        'vehicle = "veh.toml"\ntrack = "german-low"\nspeed_kmh = 100\nposition_m = 0.0\n'
+    )
+    code, _, err = run_main(["calibrate", "rec/m.csv"], capsys)
+    assert_user_error(code, err, str(Path("rec") / "veh.toml"))
+
+
+def test_psd_speeds_must_be_finite(work, capsys):
+    from rideq.report.command import parse_speed_list
+
+    with pytest.raises(InputError, match="finite"):
+        parse_speed_list("100,inf")
+
+
+def test_overlapping_band_centres_are_not_one_third_octave_bands(work, capsys):
+    (work / "b.csv").write_text("centre_hz,rms_m_s2\n1.0,0.01\n1.1,0.01\n1.25,0.01\n")
+    (work / "b.toml").write_text(
+        'vehicle = "aalrt"\ntrack = "german-low"\nspeed_kmh = 100\nposition_m = 0.0\n'
+    )
+    code, _, err = run_main(["calibrate", "b.csv"], capsys)
+    assert_user_error(code, err, "b.csv", "one third of an octave")
+
+
+def test_a_swinging_speed_is_not_quasi_stationary(work):
+    """200 <-> 400 km/h every 4 s with 8-s segments: binned as if constant, no word."""
+    import numpy as np
+
+    from rideq.measure.measurement import load_measurement
+
+    t = np.arange(0, 120, 0.01)
+    v = 300 + 100 * np.sign(np.sin(2 * np.pi * t / 8))
+    a = np.sin(2 * np.pi * 3 * t)
+    rows = "".join(f"{ti:.2f},{ai:.6f},{vi:.1f}\n" for ti, ai, vi in zip(t, a, v, strict=True))
+    (work / "s.csv").write_text("time_s,az_m_s2,speed_kmh\n" + rows)
+    (work / "s.toml").write_text('vehicle = "aalrt"\ntrack = "german-low"\nposition_m = 0.0\n')
+    with pytest.warns(RuntimeWarning, match="not quasi-stationary"):
+        load_measurement(work / "s.csv")
+
+
+def test_a_figures_folder_made_by_a_failed_run_is_removed(work):
+    out = OutputSet(force=False)
+    out.add_folder("--figures", "figs")
+    with pytest.raises(RuntimeError):
+        with out:
+            (work / "figs").mkdir()
+            raise RuntimeError("disk full, say")
+    assert not (work / "figs").exists()

@@ -261,9 +261,9 @@ def test_eigenvalues_continuous_in_speed(gs):
 def test_time_domain_reproduces_psd_at_a_stable_speed(gs):
     """rideq.simulate vs the frequency domain at 80 km/h on German low, vertical and lateral:
     r.m.s. within 3 %, median Welch/PSD ratio within 0.9-1.1 over 0.5-20 Hz (issue 2)."""
+    from rideq.excitation import input_psd
     from rideq.response import response_psd
     from rideq.simulate import simulate
-    from rideq.speedsweep import input_psd
 
     # both paths convert the ORE cross-level angle into the height difference Δh = 2b·φ
     trk = rideq.load_track("german-low")
@@ -348,7 +348,7 @@ def test_lateral_psd_against_an_independent_absolute_coordinate_model(name, late
     was 1.11-1.26x the independent model in the literal reading)."""
     from coach_absolute import AbsoluteCoach, file_params
 
-    from rideq.speedsweep import input_psd
+    from rideq.excitation import input_psd
 
     veh = load_vehicle(name).with_changes(lateral_track=lateral_track)
     indep = AbsoluteCoach(file_params(veh.path), lateral_track)
