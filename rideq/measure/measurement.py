@@ -134,30 +134,7 @@ def load_measurement(
     pieces = None
     artefacts: list[dict] = []
     if head <= _TIME_HEADS:
-        series = read_time_series(p, md)
-        if direction not in series.channels:
-            raise InputError(
-                f"{p}: the sidecar asks for direction {direction!r} but the file has "
-                f"columns for {sorted(series.channels)}"
-            )
-        x = series.channels[direction]
-        fs = series.sample_rate
-        try:
-            if series.speed_kmh is not None:
-                pieces = [
-                    (
-                        welch(x[a:b], fs, segment_s),
-                        float(np.mean(series.speed_kmh[a:b])),
-                        (float(series.speed_kmh[a:b].min()), float(series.speed_kmh[a:b].max())),
-                    )
-                    for a, b in speed_pieces(series.speed_kmh, int(round(segment_s * fs)))
-                ]
-                _warn_not_quasi_stationary(p, [(lo, hi) for *_, (lo, hi) in pieces], segment_s)
-                est = pieces[0][0]
-            else:
-                est, artefacts = clean_estimate(x, fs, segment_s)
-        except InputError as exc:  # too short a record for the segment: name the file
-            raise InputError(f"{p}: {exc}") from None
+        series, est, pieces, artefacts = _time_series(p, md, direction, segment_s)
         form = "time series"
     elif head == set(PSD_HEADERS[0]):
         f, g = _read_spectrum(p, PSD_HEADERS, "PSD")
@@ -198,6 +175,39 @@ def load_measurement(
     else:
         spectra = [spectrum(est, float(md.speed_kmh), p.name)]
     return Measurement(spectra[0], md, p, form, series, spectra)
+
+
+def _time_series(p: Path, md: MeasurementMeta, direction: str, segment_s: float):
+    """(series, estimate, speed pieces or None, instrument artefacts) of a time-series
+    CSV: one Welch estimate with the artefacts handled
+    (:func:`rideq.measure.artefacts.clean_estimate`), or one per quasi-stationary
+    piece of a run at varying speed."""
+    pieces, artefacts = None, []
+    series = read_time_series(p, md)
+    if direction not in series.channels:
+        raise InputError(
+            f"{p}: the sidecar asks for direction {direction!r} but the file has "
+            f"columns for {sorted(series.channels)}"
+        )
+    x = series.channels[direction]
+    fs = series.sample_rate
+    try:
+        if series.speed_kmh is not None:
+            pieces = [
+                (
+                    welch(x[a:b], fs, segment_s),
+                    float(np.mean(series.speed_kmh[a:b])),
+                    (float(series.speed_kmh[a:b].min()), float(series.speed_kmh[a:b].max())),
+                )
+                for a, b in speed_pieces(series.speed_kmh, int(round(segment_s * fs)))
+            ]
+            _warn_not_quasi_stationary(p, [(lo, hi) for *_, (lo, hi) in pieces], segment_s)
+            est = pieces[0][0]
+        else:
+            est, artefacts = clean_estimate(x, fs, segment_s)
+    except InputError as exc:  # too short a record for the segment: name the file
+        raise InputError(f"{p}: {exc}") from None
+    return series, est, pieces, artefacts
 
 
 def _dof(md: MeasurementMeta, bandwidth: np.ndarray) -> np.ndarray:
