@@ -81,6 +81,9 @@ ZONE_S = 300.0
 
 _PAD_TIME_CONSTANTS = 25.0
 
+CONVENTIONS = "CF-1.10"
+"""Metadata convention of :meth:`SeriesComfort.to_dataset` (as the sweep Dataset's)."""
+
 
 def check_sample_rate(fs: float, fmax: float = 80.0) -> float:
     """Validate a sample rate [Hz] for evaluating weightings up to ``fmax`` [Hz].
@@ -313,13 +316,30 @@ class SeriesComfort:
         """Directions present, in z, y, x order."""
         return tuple(d for d in ("z", "y", "x") if d in self.weighted_rms)
 
+    @property
+    def n_mv_label(self) -> str:
+        """``"N_MV"``, or ``"N_MV (y only)"`` ... naming the axes it was computed from."""
+        from rideq.comfort.labels import n_mv_label
+
+        return n_mv_label({"missing_directions": ",".join(self.missing)})
+
+    def _partial_note(self) -> str:
+        """``""``, or ``"; y only"`` for a sum over fewer than three axes."""
+        present = [d for d in ("x", "y", "z") if d not in self.missing]
+        return f"; {', '.join(present)} only" if self.missing else ""
+
     def summary_lines(self) -> list[str]:
         """Human-readable lines with the indices (what ``rideq comfort`` prints)."""
         a = self.attrs
         lines = [
             f"record: {self.duration_s:g} s at {self.fs:g} Hz; directions: "
             f"{', '.join(self.directions)}"
-            + (f" (missing {', '.join(self.missing)}: counted as 0)" if self.missing else ""),
+            + (
+                f" (missing {', '.join(self.missing)}: counted as 0 in "
+                f"{'N_MV and ' if self.n_mv is not None else ''}a_v)"
+                if self.missing
+                else ""
+            ),
             f"standard: {self.edition}; weightings: "
             + ", ".join(f"{d} {a[f'parameter_set_{d}']}" for d in self.directions),
         ]
@@ -330,15 +350,20 @@ class SeriesComfort:
                 f"  {self.p50[d]:9.4f}  {self.p95[d]:9.4f}"
             )
         if self.n_mv is not None:
+            label = self.n_mv_label
             zone_note = "" if a["zones_complete"] else " (record shorter than one 5-min zone)"
             for i, ((b0, b1), v) in enumerate(zip(self.zone_blocks, self.n_mv, strict=True)):
                 t0 = b0 * a["block_s"]
                 t1 = b1 * a["block_s"]
                 lines.append(
-                    f"N_MV (P95 of 5-s r.m.s.) zone {i + 1} [{t0:g}-{t1:g} s]: {v:.3f}{zone_note}"
+                    f"{label}, P95 of 5-s r.m.s., zone {i + 1} [{t0:g}-{t1:g} s]: "
+                    f"{v:.3f}{zone_note}"
                 )
-            lines.append(f"N_MV (stationary r.m.s.): {self.n_mv_stationary:.3f}")
-        lines.append(f"vibration total value a_v (k = 1): {self.vibration_total:.4f} m/s2")
+            lines.append(f"{label}, stationary r.m.s.: {self.n_mv_stationary:.3f}")
+        lines.append(
+            f"vibration total value a_v (k = 1{self._partial_note()}): "
+            f"{self.vibration_total:.4f} m/s2"
+        )
         for k, v in self.wz.items():
             lines.append(f"Sperling Wz {k}: {v:.3f}")
         return lines
@@ -389,7 +414,9 @@ class SeriesComfort:
             ("third_octave_rms", ("direction", "band"),
              np.array([self.bands[d].values for d in dirs]), {"bands": bands.attrs["bands"]}),
             ("band_coverage", "band", bands.coverage, {}),
-            ("vibration_total_value", (), self.vibration_total, {}),
+            ("vibration_total_value", (), self.vibration_total,
+             {"long_name": f"ISO 2631-1 vibration total value (k = 1{self._partial_note()})",
+              "missing_directions": ",".join(self.missing)}),
         ):  # fmt: skip
             ds[name] = (dims, data, attrs(name, SERIES, **extra))
         if self.n_mv is not None:
@@ -401,6 +428,7 @@ class SeriesComfort:
                 attrs(
                     "n_mv",
                     SERIES,
+                    long_name=f"EN 12299 mean comfort {self.n_mv_label}, floor",
                     missing_directions=",".join(self.missing),
                     zones_complete=int(self.attrs["zones_complete"]),
                 ),
@@ -408,7 +436,12 @@ class SeriesComfort:
             ds["n_mv_stationary"] = (
                 (),
                 float(self.n_mv_stationary),
-                attrs("n_mv_stationary", SERIES),
+                attrs(
+                    "n_mv_stationary",
+                    SERIES,
+                    long_name=f"{self.n_mv_label} from whole-record weighted r.m.s.",
+                    missing_directions=",".join(self.missing),
+                ),
             )
         ds.attrs.update(
             {
@@ -418,17 +451,22 @@ class SeriesComfort:
             }
         )
         ds.attrs["psd_convention"] = "one-sided"
+        ds.attrs["Conventions"] = CONVENTIONS
+        ds.attrs["title"] = (
+            f"{self.edition or self.standard} comfort indices of a measured record "
+            f"({', '.join(self.directions)})"
+        )
         return ds
 
 
 def _channels(acc) -> dict[str, NDArray[np.float64]]:
-    """The given directions' series (z required; 1-D, equal lengths)."""
+    """The given directions' series (any non-empty subset; 1-D, equal lengths)."""
     given = {d: acc[d] for d in ("z", "y", "x") if acc.get(d) is not None}
     unknown = set(acc) - {"x", "y", "z"}
     if unknown:
         raise InputError(f"acc: unknown direction(s) {sorted(unknown)} (expected x, y, z)")
-    if "z" not in given:
-        raise InputError("acc: the vertical (z) acceleration is required")
+    if not given:
+        raise InputError("acc: no acceleration channel (expected some of x, y, z)")
     series = {d: _as_series(v, f"a{d}") for d, v in given.items()}
     lengths = {d: s.shape for d, s in series.items()}
     if len({s for s in lengths.values()}) != 1 or any(len(s) != 1 for s in lengths.values()):
@@ -507,8 +545,10 @@ def evaluate_series(
     Parameters
     ----------
     acc
-        Acceleration per direction ``"x"``, ``"y"``, ``"z"`` (``"z"`` required,
-        missing or None directions count as 0 in N_MV), equal lengths. [m/s²]
+        Acceleration per direction ``"x"``, ``"y"``, ``"z"``: any non-empty
+        subset, equal lengths; missing or None directions count as 0 in N_MV
+        and a_v, and the results say so (``missing``, labels "N_MV (y only)").
+        [m/s²]
     fs
         Sample rate; fs/2 must reach ``fmax``. [Hz]
     standard
@@ -536,7 +576,8 @@ def evaluate_series(
     std, _ = normalize_standard(standard)
     check_sample_rate(fs, fmax)
     series = _channels(acc)
-    n = series["z"].size
+    first = next(iter(series))
+    n = series[first].size
     duration = n / fs
     if duration < block_s:
         raise InputError(
@@ -557,12 +598,12 @@ def evaluate_series(
         {d: r[k] for d, r in per.items()}
         for k in ("rms", "wrms", "blocks", "p50", "p95", "cc", "bands")
     )
-    cc_time = per["z"]["cc_time"]
-    wz = {"vertical": per["z"]["wz"]}
+    cc_time = per[first]["cc_time"]
+    wz = {"vertical": per["z"]["wz"]} if "z" in series else {}
     if "y" in series:
         wz["lateral"] = per["y"]["wz"]
     missing = tuple(d for d in ("x", "y", "z") if d not in series)
-    zones, attrs["zones_complete"] = _zones(blocks["z"].size, zone_s, block_s)
+    zones, attrs["zones_complete"] = _zones(blocks[first].size, zone_s, block_s)
     n_mv, n_mv_stat = _n_mv(blocks, wrms, zones) if std == "EN 12299" else (None, None)
     total = float(vibration_total_value(wrms.get("x"), wrms.get("y"), wrms.get("z")))
     return SeriesComfort(
