@@ -25,6 +25,7 @@ import numpy as np
 
 from .._fileio import input_path
 from ..errors import InputError
+from .artefacts import clean_estimate
 from .estimate import WelchEstimate, welch
 from .io import (
     MAX_ACCELERATION,
@@ -124,37 +125,16 @@ def load_measurement(
     head = set(_header(p))
     series = None
     speed_col = "speed_kmh" in head and head <= _TIME_HEADS
-    _require(md, p, *(("vehicle", "track") if require_model else ()), "position_m")
+    # seat over floor (transmissibility) needs neither vehicle, track nor position
+    _require(md, p, *(("vehicle", "track", "position_m") if require_model else ()))
     if not speed_col:
         _require(md, p, "speed_kmh")
         if md.speed_kmh <= 0:
             raise InputError(f"{md.path or p}: speed_kmh must be > 0 for calibration")
     pieces = None
+    artefacts: list[dict] = []
     if head <= _TIME_HEADS:
-        series = read_time_series(p, md)
-        if direction not in series.channels:
-            raise InputError(
-                f"{p}: the sidecar asks for direction {direction!r} but the file has "
-                f"columns for {sorted(series.channels)}"
-            )
-        x = series.channels[direction]
-        fs = series.sample_rate
-        try:
-            if series.speed_kmh is not None:
-                pieces = [
-                    (
-                        welch(x[a:b], fs, segment_s),
-                        float(np.mean(series.speed_kmh[a:b])),
-                        (float(series.speed_kmh[a:b].min()), float(series.speed_kmh[a:b].max())),
-                    )
-                    for a, b in speed_pieces(series.speed_kmh, int(round(segment_s * fs)))
-                ]
-                _warn_not_quasi_stationary(p, [(lo, hi) for *_, (lo, hi) in pieces], segment_s)
-                est = pieces[0][0]
-            else:
-                est = welch(x, fs, segment_s)
-        except InputError as exc:  # too short a record for the segment: name the file
-            raise InputError(f"{p}: {exc}") from None
+        series, est, pieces, artefacts = _time_series(p, md, direction, segment_s)
         form = "time series"
     elif head == set(PSD_HEADERS[0]):
         f, g = _read_spectrum(p, PSD_HEADERS, "PSD")
@@ -180,10 +160,12 @@ def load_measurement(
         )
     if not np.all(np.isfinite(est.psd)) or not np.any(est.psd > 0):
         raise InputError(f"{p}: the spectrum of the record is zero or not finite: no signal")
-    pos = (float(md.position_m), float(md.lateral_offset_m or 0.0), floor_height)
+    pos = (float(md.position_m or 0.0), float(md.lateral_offset_m or 0.0), floor_height)
 
     def spectrum(e, kmh, label, span=None):
         attrs = md.as_attrs()
+        if artefacts:  # instrument artefacts of the record (rideq.measure.artefacts)
+            attrs["artefacts"] = artefacts
         if span is not None:  # the speeds a piece spans: its lines are spread over them
             attrs["speed_range_m_s"] = (span[0] / 3.6, span[1] / 3.6)
         return MeasuredSpectrum(e, kmh / 3.6, pos, direction, label, attrs)
@@ -193,6 +175,39 @@ def load_measurement(
     else:
         spectra = [spectrum(est, float(md.speed_kmh), p.name)]
     return Measurement(spectra[0], md, p, form, series, spectra)
+
+
+def _time_series(p: Path, md: MeasurementMeta, direction: str, segment_s: float):
+    """(series, estimate, speed pieces or None, instrument artefacts) of a time-series
+    CSV: one Welch estimate with the artefacts handled
+    (:func:`rideq.measure.artefacts.clean_estimate`), or one per quasi-stationary
+    piece of a run at varying speed."""
+    pieces, artefacts = None, []
+    series = read_time_series(p, md)
+    if direction not in series.channels:
+        raise InputError(
+            f"{p}: the sidecar asks for direction {direction!r} but the file has "
+            f"columns for {sorted(series.channels)}"
+        )
+    x = series.channels[direction]
+    fs = series.sample_rate
+    try:
+        if series.speed_kmh is not None:
+            pieces = [
+                (
+                    welch(x[a:b], fs, segment_s),
+                    float(np.mean(series.speed_kmh[a:b])),
+                    (float(series.speed_kmh[a:b].min()), float(series.speed_kmh[a:b].max())),
+                )
+                for a, b in speed_pieces(series.speed_kmh, int(round(segment_s * fs)))
+            ]
+            _warn_not_quasi_stationary(p, [(lo, hi) for *_, (lo, hi) in pieces], segment_s)
+            est = pieces[0][0]
+        else:
+            est, artefacts = clean_estimate(x, fs, segment_s)
+    except InputError as exc:  # too short a record for the segment: name the file
+        raise InputError(f"{p}: {exc}") from None
+    return series, est, pieces, artefacts
 
 
 def _dof(md: MeasurementMeta, bandwidth: np.ndarray) -> np.ndarray:

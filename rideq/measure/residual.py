@@ -19,9 +19,11 @@ Definitions (used everywhere in rideq's calibration):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import special, stats
 from scipy.signal import find_peaks
 
 from ..excitation import track_response, wheel_line_powers
@@ -38,6 +40,11 @@ __all__ = [
     "residual_features",
     "speed_scaling_families",
     "floor_density",
+    "goodness_of_fit",
+    "effective_dof",
+    "MODEL_FORM_DB",
+    "comb_wavelengths",
+    "LINE_CORRELATION",
 ]
 
 ENBW_BINS = 1.5
@@ -130,6 +137,7 @@ def predict(
     lines: np.ndarray,
     output: str | None = None,
     base_psd=None,
+    cache: dict | None = None,
 ) -> np.ndarray:
     """The model's expected Welch estimate at ``lines`` for a measurement.
 
@@ -137,13 +145,21 @@ def predict(
     point (a seat-mounted sensor).  ``base_psd`` (callable f → PSD) switches to
     transmissibility mode: the prediction is |T|²·S_base with T the response of
     the output to a unit floor motion — the track is then ignored.
+
+    ``cache``: a dict owned by the caller for one (vehicle, random track part,
+    measurement, lines): the assembled system and the expected estimate of the
+    random part are kept there, so a track-side effect (periodic components,
+    out-of-round wheels: the vehicle and the random spectrum unchanged) only adds
+    its lines through the response at their own frequencies.
     """
+    if cache is not None and "random" in cache:
+        lin, row, random_part = cache["lin"], cache["row"], cache["random"]
+        return random_part + _line_part(lin, track, row, meas, lines)
     x, y, z = meas.position
     z = vehicle.floor_height() if z is None else z
     lin = vehicle.assemble(meas.speed, {"sensor": (x, y, z)})
     name = output or f"{vehicle.family.carbody}.sensor.{meas.direction}"
     row = lin.outputs[[lin.output_index(name)]]
-    lines_comp: list[tuple[float, float]] = []
 
     if base_psd is not None:
         floor = lin.outputs[[lin.output_index(f"{vehicle.family.carbody}.sensor.{meas.direction}")]]
@@ -160,15 +176,24 @@ def predict(
         # |T|²·Ŝ_floor line by line is the like-with-like prediction
         return model_psd(np.asarray(lines, dtype=float))
 
-    random = track.without_periodic()  # the lines go through the kernel below
+    random = track.without_periodic()  # the lines go through the kernel (_line_part)
 
     def model_psd(fg):
         # the sweep kernel itself (NaN, never a finite wrong number, if the model is
         # unstable or its solve fails the accuracy check)
         return track_response(lin, random, np.asarray(fg, dtype=float), rows=row).psd[0]
 
-    # deterministic lines of the track's periodic components (joints, welds), each
-    # through the response at its own frequency
+    random_part = expected_welch(model_psd, lines, meas.estimate)
+    if cache is not None:
+        cache.update(lin=lin, row=row, random=random_part)
+    return random_part + _line_part(lin, track, row, meas, lines)
+
+
+def _line_part(lin, track, row, meas: MeasuredSpectrum, lines) -> np.ndarray:
+    """Expected estimate of the deterministic lines alone: the track's periodic
+    components (joints, welds), each through the response at its own frequency,
+    and the per-wheel lines."""
+    lines_comp: list[tuple[float, float]] = []
     f_top = float(np.max(lines)) + 8 * meas.estimate.resolution
     # a piece of a run at varying speed: its lines are spread over the speeds it spans
     vlo, vhi = meas.meta.get("speed_range_m_s", (meas.speed, meas.speed))
@@ -184,7 +209,11 @@ def predict(
             h = frequency_response(lin, f0, "acceleration", rows=row)[kind][inv, 0]
             lines_comp += [(f, p * abs(hk) ** 2) for (f, p), hk in zip(comp, h, strict=True)]
     lines_comp += _wheel_lines(lin, track, row, speeds, f_top)
-    return expected_welch(model_psd, lines, meas.estimate, line_components=lines_comp)
+    if not lines_comp:
+        return np.zeros(np.shape(lines))
+    return expected_welch(
+        lambda fg: np.zeros(np.shape(fg)), lines, meas.estimate, line_components=lines_comp
+    )
 
 
 def _wheel_lines(lin, track, row, speeds, f_max: float) -> list[tuple[float, float]]:
@@ -214,6 +243,75 @@ def floor_density(est: WelchEstimate):
         return np.where((f >= lo[i]) & (f <= hi[i]), dens[i], 0.0)
 
     return psd
+
+
+#: Correlation of the PSD estimates of lines j bins apart, |Σw²e^{-i2πjn/N}|²/(Σw²)², for
+#: the Hann window: 4/9 at one bin, 1/36 at two, 0 beyond (Welch 1967; Harris 1978).
+LINE_CORRELATION = {"hann": (4 / 9, 1 / 36)}
+
+
+#: Model-form allowance of the goodness-of-fit test [dB r.m.s. per line]: a linear
+#: frequency-domain model of a vehicle is not expected to match a record more
+#: closely than this, however long the record (a stated allowance, not fitted).
+MODEL_FORM_DB = 0.5
+
+
+def effective_dof(dof, model_db: float = MODEL_FORM_DB) -> np.ndarray:
+    """ν_eff with Var ln(χ²_ν_eff/ν_eff) = Var ln(χ²_ν/ν) + (model_db·ln10/10)²:
+    ψ'(ν_eff/2) = ψ'(ν/2) + s² solved by Newton on ln a (ψ' decreasing, convex)."""
+    nu = np.asarray(dof, dtype=float)
+    s2 = (model_db * math.log(10) / 10) ** 2
+    if s2 == 0:
+        return nu
+    target = special.polygamma(1, nu / 2) + s2
+    a = np.maximum(1 / target, 0.05)  # ψ'(a) ≈ 1/a for large a
+    for _ in range(60):
+        f = special.polygamma(1, a) - target
+        a = np.clip(a - f / special.polygamma(2, a), 1e-3, None)
+    return 2 * a
+
+
+def goodness_of_fit(
+    measured, expected, dof, window: str = "hann", n_params: int = 0, model_db: float = 0.0
+) -> dict:
+    """Deviance test of a predicted spectrum against a Welch (or band) estimate.
+
+    Every line of an estimate with ν degrees of freedom is Ŝ = μ·χ²_ν/ν, i.e.
+    Gamma with shape a = ν/2 and mean μ.  The deviance (twice the log-likelihood
+    ratio against the saturated model) of line k is d_k = ν_k (x_k − 1 − ln x_k),
+    x_k = Ŝ_k/μ_k; under the model E[d] = ν (ln a − ψ(a)) and
+    Var[d] = ν² (ψ'(a) − 1/a) exactly.  Adjacent Hann lines are correlated (PSD
+    correlation ρ_j, :data:`LINE_CORRELATION`), and d is quadratic in x − 1, so
+    Var[Σd] = Σ Var[d] · (1 + 2 Σ_j ρ_j²).  The sum D = Σ d_k is referred to a
+    Gamma distribution with that mean (less one per fitted parameter) and
+    variance: p = P(D' ≥ D).  Bands and PSD files are taken as independent lines.
+
+    Unlike a threshold on the log-spectral distance, the test's size does not
+    depend on the record length: a longer record has more degrees of freedom
+    per line, and the statistic's null distribution scales with them.
+    ``model_db`` adds a model-form allowance [dB r.m.s. per line] to the lines'
+    own log scatter (ν replaced by :func:`effective_dof`).
+
+    Returns dict(deviance, expected, sd, p_value, lines) [-].
+    """
+    S = np.asarray(measured, dtype=float)
+    mu = np.maximum(np.asarray(expected, dtype=float), 1e-300)
+    nu = np.broadcast_to(np.asarray(dof, dtype=float), S.shape)
+    if model_db:
+        nu = effective_dof(nu, model_db)
+    x = S / mu
+    d = nu * (x - 1 - np.log(x))
+    a = nu / 2
+    mean = nu * (np.log(a) - special.digamma(a))
+    var = nu**2 * (special.polygamma(1, a) - 1 / a)
+    rho = LINE_CORRELATION.get(window, ())
+    infl = 1 + 2 * sum(r**2 for r in rho)
+    m = max(float(np.sum(mean)) - n_params, 1.0)
+    v = float(np.sum(var)) * infl
+    D = float(np.sum(d))
+    # Gamma with mean m and variance v: shape m²/v, scale v/m
+    p = float(stats.gamma.sf(D, m * m / v, scale=v / m))
+    return {"deviance": D, "expected": m, "sd": math.sqrt(v), "p_value": p, "lines": int(S.size)}
 
 
 @dataclass
@@ -307,3 +405,68 @@ def speed_scaling_families(
                 {"wavelength_m": float(np.mean([a / b for a, b in members])), "members": members}
             )
     return fams
+
+
+def comb_scan(lines, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Harmonic-sum (comb) scan of residual spectra over the wavelength λ [m].
+
+    ``lines``: (speed V [m/s], frequencies [Hz], residual [dB], σ [dB]) per
+    measurement.  For every λ of a logarithmic grid fine enough that the highest
+    harmonic in the band moves by less than half a line between grid points,
+    the matched-filter score Z(λ) = Σ r(n·V/λ) / (σ √N) sums the residual at the
+    N harmonics n·V/λ inside the band (r taken as the larger of the two nearest
+    lines: a line between two bins leaks into both).  A line train of period λ
+    scores √N·h/σ; its sub-harmonic 2λ (half its teeth on lines) √(N/2)·h/σ, its
+    super-harmonic λ/2 as much unless the odd harmonics are missing — so the
+    scan compares λ, 2λ, λ/2 by their odd harmonics.  Returns (λ, Z).
+    """
+    if hi <= lo or not lines:
+        return np.zeros(0), np.zeros(0)
+    rel = min(
+        0.5 * float(np.median(np.diff(f))) / float(f.max()) for _, f, _, _ in lines if f.size > 2
+    )
+    lam = np.exp(np.arange(math.log(lo), math.log(hi), max(rel, 1e-4)))
+    num = np.zeros(lam.size)
+    cnt = np.zeros(lam.size)
+    for V, f, r, sigma in lines:
+        if f.size < 3:
+            continue
+        n_max = int(f.max() * hi / V) + 1
+        n = np.arange(1, n_max + 1)
+        fn = n[None, :] * V / lam[:, None]
+        ok = (fn >= f.min()) & (fn <= f.max())
+        i = np.clip(np.searchsorted(f, fn), 1, f.size - 1)
+        val = np.maximum(r[i - 1], r[i]) - _max2_bias(sigma)
+        num += np.sum(np.where(ok, val / sigma, 0.0), axis=1)
+        cnt += ok.sum(axis=1)
+    Z = np.where(cnt > 0, num / np.sqrt(np.maximum(cnt, 1)), 0.0)
+    return lam, Z
+
+
+def _max2_bias(sigma: float) -> float:
+    """Mean of the larger of two adjacent Hann lines' dB scatter (correlation 4/9 of
+    the PSDs, ≈ 2/3 of the dB values): E max = σ·√((1 − ρ)/π) [dB]."""
+    return sigma * math.sqrt((1 - 2 / 3) / math.pi)
+
+
+def comb_wavelengths(lines, lo: float, hi: float, n: int = 3, z_min: float = 4.0) -> list[float]:
+    """Wavelengths of the strongest line trains in the residual [m]: the ``n``
+    largest local maxima of the comb scan (:func:`comb_scan`) with Z > ``z_min``,
+    3 % apart, each with its sub- and super-harmonic 2λ and λ/2 (the fit decides
+    between them); empty when nothing stands out."""
+    lam, Z = comb_scan(lines, lo, hi)
+    if lam.size < 3:
+        return []
+    idx, _ = find_peaks(Z, height=z_min)
+    picks: list[float] = []
+    for i in idx[np.argsort(-Z[idx])]:
+        if all(abs(lam[i] / p - 1) > 0.03 for p in picks):
+            picks.append(float(lam[i]))
+        if len(picks) == n:
+            break
+    out: list[float] = []
+    for p in picks:
+        for q in (p, 2 * p, p / 2):
+            if lo <= q <= hi and all(abs(q / o - 1) > 0.01 for o in out):
+                out.append(round(q, 4))
+    return out
