@@ -315,13 +315,19 @@ def _gof_text(g) -> str:
     return f", p = {g['p_value']:.3g} against {g['alpha']:g}" if g else ""
 
 
-def _par_text(k, v, unc: dict, fixed: set) -> str:
+def _par_text(k, v, unc: dict, fixed: set, effect: str = "") -> str:
+    """``"mass_kg = 3336 ± 66 kg"`` on the console, by the report's rules
+    (:func:`uncertainty_text`: the parameter's own unit, "not identifiable" when the
+    data do not constrain it)."""
     if not isinstance(v, float):
         return f"{k} = {v}"
     if k in fixed:
         return f"{k} = {v:.4g} (fixed)"
     u = unc.get(k)
-    return f"{k} = {v:.4g}" + (f" ± {u:.2g}" if u is not None and np.isfinite(u) else "")
+    if u is None or not np.isfinite(u):
+        return f"{k} = {v:.4g}"
+    unit = parameter_unit(effect, k) if effect else ""
+    return f"{k} = {v:.4g} {uncertainty_text(v, u, unit, _fit_spec(effect, k) if effect else None)}"
 
 
 def calibration_console(result) -> list[str]:
@@ -353,7 +359,8 @@ def calibration_console(result) -> list[str]:
     )
     for i, (e, c) in enumerate(zip(d["effects"], result.effects, strict=True)):
         pars = ", ".join(
-            _par_text(k, v, e["uncertainty"], set(c.fixed_keys)) for k, v in e["parameters"].items()
+            _par_text(k, v, e["uncertainty"], set(c.fixed_keys), e["name"])
+            for k, v in e["parameters"].items()
         )
         step = e["error_after"]["log_spectral_db"]
         out.append(
