@@ -120,7 +120,7 @@ md(r"""
 ## 2. Four records, four answers
 
 The same loop on the record without an effect, on passengers, and on an antisymmetric floor
-mode of the light-rail car (AALRT, 100 km/h). Each record takes a few seconds.
+mode of the light-rail car (AALRT, 100 km/h). Each record takes 30-100 s on a 2-core machine (benchmarks/bench_calibrate.py: 37-107 times a one-speed sweep of its vehicle).
 """)
 
 code(r"""
