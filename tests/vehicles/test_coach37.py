@@ -4,6 +4,7 @@ import re
 
 import numpy as np
 import pytest
+from rigid_motion import rigid_motion_residual
 
 import rideq
 from rideq.analysis import modal_analysis, undamped_modes
@@ -287,31 +288,6 @@ def test_time_domain_reproduces_psd_at_a_stable_speed(gs):
         assert 0.9 < np.median(pw[sel] / psd(fw[sel])) < 1.1, o
 
 
-def _rigid_residual(lin, model, theta, shift):
-    """K q + C q̇ − Bk r − Bc ṙ for track and coach turned by θ about z and shifted.
-
-    Alignment e = θx + shift; every body's and rail node's y = θx_body + shift,
-    yaw = θ, nothing deformed; ẏ = ė = θV, q̈ = 0.  Also returns the round-off
-    bound 2n·eps·Σ|terms| of each row (n nonzero terms summed, as many roundings
-    again in the assembled entries; Higham 2002, §3.1).
-    """
-    V = lin.speed
-    q, qd = np.zeros(lin.n), np.zeros(lin.n)
-    for i, name in enumerate(lin.dofs):
-        body, dof = name.split(".")
-        if dof == "y":
-            q[i], qd[i] = theta * model.bodies[body].position[0] + shift, theta * V
-        elif dof == "yaw":
-            q[i] = theta
-    r, rd = np.zeros(len(lin.inputs)), np.zeros(len(lin.inputs))
-    for j, (w, kind) in enumerate(lin.inputs):
-        if kind == "alignment":
-            r[j], rd[j] = theta * lin.wheel_positions[w - 1] + shift, theta * V
-    terms = np.hstack([lin.K * q, lin.C * qd, -lin.Bk * r, -lin.Bc * rd])
-    n = np.count_nonzero(terms, axis=1)
-    return terms.sum(axis=1), 2 * n * np.finfo(float).eps * np.abs(terms).sum(axis=1)
-
-
 @pytest.mark.parametrize("name", ["icf_gs", "rajdhani"])
 @pytest.mark.parametrize("lateral_track", [0, 1])
 def test_rigid_rotation_and_shift_of_track_and_coach_give_no_force(name, lateral_track):
@@ -328,7 +304,7 @@ def test_rigid_rotation_and_shift_of_track_and_coach_give_no_force(name, lateral
         for kmh in (50.0, 110.0):
             lin = veh.assemble(kmh / 3.6)
             for theta, shift in ((1e-3, 0.0), (0.0, 1e-3)):
-                R, tol = _rigid_residual(lin, model, theta, shift)
+                R, tol = rigid_motion_residual(lin, model, theta, shift)
                 bad = np.abs(R) > tol
                 assert not bad.any(), (changes, kmh, theta, np.array(lin.dofs)[bad], R[bad])
     # teeth: the wheelsets alone yawed by 1 mrad feel 2 f11 θ laterally
