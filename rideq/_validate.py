@@ -215,7 +215,7 @@ def speeds(
     v = np.asarray(items, dtype=float)
     if not np.all(np.isfinite(v)) or np.any(v <= 0):
         shown = np.round(v, 3).tolist()
-        raise InputError(f"{name} must be positive and finite (got {shown} {unit})")
+        raise InputError(f"{name} must be positive (> 0) and finite (got {shown} {unit})")
     bad = np.flatnonzero(np.diff(v) <= 0)
     if increasing and bad.size:
         i = int(bad[0])
