@@ -33,6 +33,7 @@ _SUBMODULES = {
     "comfort",
     "response",
     "simulate",
+    "effects",
     "measure",
     "analysis",
 }

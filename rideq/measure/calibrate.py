@@ -2,7 +2,7 @@
 
 For a set of measured spectra of one vehicle (several speeds or positions may
 be combined), every candidate effect of the library
-(:mod:`rideq.vehicles.effects`) is fitted by bounded least squares on the dB
+(:mod:`rideq.effects`) is fitted by bounded least squares on the dB
 residual of the lines in the analysis band, weighted by their width in octaves
 (the weights of the log-spectral distance).  Every hypothesis, "no effect"
 included, fits three nuisances, profiled out by a small Gauss–Newton fit at
@@ -53,8 +53,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .._progress import report
+from ..effects import FitContext, applicable, apply_effect, get_effect
 from ..errors import InputError
-from ..vehicles.effects import FitContext, applicable, apply_effect, get_effect
 from .artefacts import exclusion_mask, spectrum_lines
 from .residual import (
     ENBW_BINS,

@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
+from ..effects import apply_effect
 from ..errors import InputError
 from ..simulate import simulate
-from ..vehicles.effects import apply_effect
 
 __all__ = ["SyntheticRecord", "synthetic_measurement"]
 
@@ -93,7 +93,7 @@ def synthetic_measurement(
     vehicle, track : the true vehicle and track (before the effect)
     speed_kmh : [km/h]
     position_m : sensor x on the carbody [m]
-    effect, params : effect of :data:`rideq.vehicles.effects.EFFECTS` switched on
+    effect, params : effect of :data:`rideq.effects.EFFECTS` switched on
     duration : record length after settling [s]
     fs : output sample rate [Hz]
     oversample : simulation rate / output rate

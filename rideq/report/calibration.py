@@ -50,8 +50,8 @@ def parameter_unit(effect: str, key: str) -> str:
 
 
 def _fit_spec(effect: str, key: str):
+    from ..effects import get_effect
     from ..errors import InputError
-    from ..vehicles.effects import get_effect
 
     try:
         return get_effect(effect).params.get(key)
@@ -67,7 +67,7 @@ def uncertainty_text(value, sigma, unit: str = "", spec=None) -> str:
     value : the parameter's value (in ``unit``)
     sigma : its linearised 1-sigma, in the same unit (None or NaN: not computed)
     unit : the unit (``"-"`` or ``""``: none shown)
-    spec : the :class:`~rideq.vehicles.effects.FitParam` it was fitted with, if any
+    spec : the :class:`~rideq.effects.FitParam` it was fitted with, if any
 
     Notes
     -----

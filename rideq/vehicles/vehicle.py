@@ -422,7 +422,7 @@ def _plain(value):
 
 
 def _attachment_types() -> dict[str, type]:
-    from . import effects  # noqa: F401  (registers the effect attachments)
+    from . import modifiers  # noqa: F401  (registers the model-modifier attachments)
 
     todo, out = [Attachment], {"Seat": Seat}
     while todo:

@@ -19,7 +19,7 @@ from rideq.analysis.eigen import modal_analysis
 from rideq.track import list_tracks, load_track
 from rideq.track.loader import track_definition, track_from_definition
 from rideq.vehicles import Vehicle, list_vehicles, load_vehicle
-from rideq.vehicles.effects import ExtraMode, SeriesStiffness
+from rideq.vehicles.modifiers import ExtraMode, SeriesStiffness
 
 
 def _with_everything(v: Vehicle) -> Vehicle:

@@ -5,13 +5,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from rideq.effects import EFFECTS, FitParam
 from rideq.report.calibration import (
     calibration_report,
     effect_rows,
     parameter_unit,
     uncertainty_text,
 )
-from rideq.vehicles.effects import EFFECTS, FitParam
 
 # issue 25: "depth_m = 0.002909 ± 0.11" -- a 0.11 m sigma on a 2.9 mm dip
 DEPTH, DEPTH_SIGMA = 0.002909, 0.11

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import rideq
+from rideq.effects import FitContext, applicable, apply_effect
 from rideq.errors import InputError
 from rideq.track import PeriodicComponent
-from rideq.vehicles.effects import FitContext, applicable, apply_effect
 
 
 def test_dip_train_harmonics_match_a_numerical_fourier_series():
@@ -203,7 +203,7 @@ def test_wheel_out_of_round_effect_and_diameter_source():
     )
     (c,) = t2.wheel_periodic
     assert (c.order, c.wheels, c.diameter) == (4, (2,), 0.86)
-    from rideq.vehicles.effects import get_effect
+    from rideq.effects import get_effect
 
     rep = get_effect("wheel_out_of_round").reported(veh, {"order": 4, "amplitude_m": 1e-4})
     assert rep["diameter_source"].startswith("assumed")
