@@ -77,16 +77,10 @@ def test_only_sweep_is_taken_from_speedsweep():
     assert all(names == ["sweep"] for names in taken.values()), taken
 
 
-#: functions still over 100 lines (docstring included), each owned by an open item:
-#: issue 20 §5 (calibrate), §3 (simulate, synthetic, io), and two docstring-dominated ones
+#: functions still over 100 lines (docstring included), each owned by an open item
+#: (issue 20 §6): parameter_study (a 100-line docstring over a 56-line body)
 LONG_FUNCTIONS = {
-    "measure/calibrate.py:calibrate",
-    "simulate/timedomain.py:simulate",
-    "measure/synthetic.py:synthetic_measurement",
-    "measure/io.py:read_time_series",
-    "analysis/optimise.py:optimise",
     "analysis/study.py:parameter_study",
-    "report/calibration.py:calibration_report",
 }
 
 

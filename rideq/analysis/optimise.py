@@ -664,6 +664,114 @@ def _check_parameters(
     return names, lo, hi
 
 
+class _Evaluations:
+    """The evaluations of :func:`optimise`: one sweep per distinct point (cached), and
+    the table of every objective value (grid and polish stages)."""
+
+    def __init__(self, veh, trk, names, kmh, freq, locations, objective, kw):
+        self.veh, self.trk, self.names = veh, trk, names
+        self.kmh, self.freq, self.locations = kmh, freq, locations
+        self.objective, self.kw = objective, kw
+        self.rows: list[dict[str, Any]] = []
+        self.cache: dict[tuple[float, ...], tuple[float, xr.Dataset]] = {}
+
+    def add_grid(self, levels, obj: xr.DataArray) -> None:
+        points = zip(*(m.ravel() for m in np.meshgrid(*levels, indexing="ij")), strict=True)
+        for idx, point in zip(np.ndindex(obj.shape), points, strict=True):
+            self.rows.append(
+                {
+                    "stage": "grid",
+                    **{k: float(m) for k, m in zip(self.names, point, strict=True)},
+                    "objective": float(obj.values[idx]),
+                }
+            )
+
+    def sweep(self, veh) -> xr.Dataset:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", _UNSTABLE_WARNING, RuntimeWarning)
+            return sweep(veh, self.trk, self.kmh, self.freq, locations=self.locations)
+
+    def run(self, x: np.ndarray) -> tuple[float, xr.Dataset]:
+        """(J, sweep) at parameter values x."""
+        key = tuple(float(v) for v in x)
+        if key not in self.cache:
+            ds = self.sweep(self.veh.with_changes(**dict(zip(self.names, key, strict=True))))
+            self.cache[key] = (float(critical_index(ds, self.objective, **self.kw)), ds)
+        return self.cache[key]
+
+    def polish_point(self, x: np.ndarray) -> float:
+        value = self.run(x)[0]
+        point = dict(zip(self.names, map(float, x), strict=True))
+        self.rows.append({"stage": "polish", **point, "objective": value})
+        return value
+
+    def optimum(self, res, grid: xr.Dataset, lo, hi, t0: str) -> Optimum:
+        """The :class:`Optimum` of polish result ``res`` over the map ``grid``."""
+        veh, names, objective, kw = self.veh, self.names, self.objective, self.kw
+        location, direction = kw["location"], kw["direction"]
+        obj = grid["objective"]
+        best = {k: float(v) for k, v in zip(names, res.x, strict=True)}
+        after, ds_after = self.run(res.x)
+        ds_before = self.sweep(veh)
+        before = float(critical_index(ds_before, objective, **kw))
+        grid.attrs.update(
+            optimum=" ".join(f"{k}={v:.6g}" for k, v in best.items()),
+            history=grid.attrs.get("history", "") + f"; rideq {__version__} optimise, {t0}",
+        )
+        initial = {
+            k: float(veh.params[k]) if veh.params.get(k) is not None else math.nan for k in names
+        }
+
+        def crit(ds: xr.Dataset) -> xr.DataArray:
+            return _critical_points(ds, objective, location, direction)
+
+        return Optimum(
+            names=names,
+            parameters=best,
+            initial=initial,
+            bounds={k: (float(a), float(b)) for k, a, b in zip(names, lo, hi, strict=True)},
+            units={k: veh.family.params[k].unit for k in names},
+            objective=objective,
+            location=location,
+            reduce=kw["reduce"],
+            direction=direction,
+            speed_kmh=self.kmh,
+            objective_before=before,
+            objective_after=after,
+            critical_before=crit(ds_before),
+            critical_after=crit(ds_after),
+            at_bound={k: bool(b) for k, b in zip(names, res.at_bound, strict=True)},
+            sensitivity=_sensitivity(obj, names),
+            map=grid,
+            baseline=ds_before,
+            sweep=ds_after,
+            vehicle=veh.with_changes(**best),
+            evaluations=pd.DataFrame(self.rows),
+            result=res,
+        )
+
+
+def _sensitivity(obj: xr.DataArray, names) -> dict[str, float]:
+    """Range of J along each parameter's grid line through the best grid point."""
+    vals = np.where(np.isfinite(obj.values), obj.values, np.nan)
+    ib = np.unravel_index(int(np.nanargmin(vals)), vals.shape)
+    out = {}
+    for d, k in enumerate(names):
+        line = vals[tuple(slice(None) if j == d else ib[j] for j in range(len(names)))]
+        out[k] = float(np.nanmax(line) - np.nanmin(line))
+    return out
+
+
+def _critical_points(ds: xr.Dataset, objective, location, direction) -> xr.DataArray:
+    """The location of the objective per speed (with its value as a coordinate)."""
+    if location == "critical":
+        return critical_point(ds, objective, reduce=None, direction=direction)
+    at = _index(ds, objective, direction).sel(location=location)
+    return xr.DataArray(
+        np.full(at.sizes["speed"], location), dims=("speed",), coords={"speed": at.speed}
+    ).assign_coords(value=("speed", at.values))
+
+
 def optimise(
     vehicle: Vehicle | str,
     track: TrackSpectrum | str,
@@ -686,68 +794,46 @@ def optimise(
 
     Parameters
     ----------
-    vehicle : Vehicle or str
-        The base vehicle (or a shipped name / path); its values are the
-        "before" point.
-    track : TrackSpectrum or str
-        Track spectrum (or a shipped name / path).
-    parameters : dict
-        Parameter name -> (lower, upper) bounds in the parameter's SI unit,
-        e.g. ``{"cs": (20e3, 140e3)}`` [N s/m per bogie].  Real parameters of
-        the vehicle's family only.
-    speed_kmh : array_like of float, optional
-        Speeds [km/h] (default 100:300:10, as :func:`rideq.sweep`).
-    frequency : array_like of float, optional
-        Increasing frequency grid [Hz] (default 0.05:0.05:80).
-    objective : str, default "wz"
-        The sweep variable to minimise (``wz`` Sperling [-], ``weighted_rms``
-        [m s-2], ``n_mv`` [-], ``rms`` [m s-2]).
-    location : str, default "critical"
-        ``"critical"``: at each speed the worst of ``locations`` (seed 002's
-        critical point); otherwise one location name.
-    reduce : {"max", "mean"}, default "max"
-        Reduction over the speeds: the worst speed or the mean.
-    direction : str or None, default "z"
-        Direction of the objective (vertical for the ``vertical_beam`` family).
-    locations : mapping or sequence, optional
-        Carbody floor points among which the critical point is sought (default
-        the vehicle's: ``front``, ``centre``, ``rear``, i.e. above the bogie
-        pivots and at the centre, seed 002's two points).
-    grid_points : int or sequence of int, optional
-        Points per parameter of the start grid, which is also the returned
-        map (default 11 / 7 / 5 / 3 for 1 / 2 / 3 / more parameters).
-    xtol : float, default 1e-3
-        Tolerance on the optimum as a fraction of each bound's width [-].
-    ftol : float, default 1e-6
-        Relative tolerance on the objective (several parameters) [-].
-    polish : bool, default True
-        Refine the best grid point (False: the grid optimum).
-    client : optional
-        Dask client for the grid stage (see
-        :func:`~rideq.analysis.study.parameter_study`); the polish runs here.
+    vehicle, track : the base vehicle (its values are the "before" point) and the track
+        spectrum, or shipped names / paths
+    parameters : parameter name → (lower, upper) bounds in the parameter's SI unit, e.g.
+        ``{"cs": (20e3, 140e3)}`` [N s/m per bogie]; real parameters of the family only
+    speed_kmh : speeds [km/h] (default 100:300:10, as :func:`rideq.sweep`)
+    frequency : increasing frequency grid [Hz] (default 0.05:0.05:80)
+    objective : the sweep variable to minimise: ``wz`` Sperling [-] (default),
+        ``weighted_rms`` [m s-2], ``n_mv`` [-], ``rms`` [m s-2]
+    location : ``"critical"`` (default): at each speed the worst of ``locations`` (seed
+        002's critical point); otherwise one location name
+    reduce : ``"max"`` (default, the worst speed) or ``"mean"`` over the speeds
+    direction : direction of the objective (default ``"z"``)
+    locations : carbody floor points among which the critical point is sought (default
+        the vehicle's ``front``, ``centre``, ``rear``: above the pivots and at the centre)
+    grid_points : points per parameter of the start grid, which is also the returned map
+        (default 11 / 7 / 5 / 3 for 1 / 2 / 3 / more parameters)
+    xtol : tolerance on the optimum as a fraction of each bound's width [-] (1e-3)
+    ftol : relative tolerance on the objective with several parameters [-] (1e-6)
+    polish : refine the best grid point (default True; False: the grid optimum)
+    client : Dask client for the grid stage (see
+        :func:`~rideq.analysis.study.parameter_study`); the polish runs here
 
     Returns
     -------
-    Optimum
-        Optimal values, J before and after, the critical points, the map.
+    Optimum : optimal values, J before and after, the critical points, the map.
 
     Raises
     ------
-    InputError
-        Unknown or non-real parameters, bad bounds (including values the
-        family rejects), an unknown objective, location or direction.
-    RuntimeError
-        The objective is NaN (unstable) at every grid point.
+    InputError : unknown or non-real parameters, bad bounds (including values the family
+        rejects), an unknown objective, location or direction.
+    RuntimeError : the objective is NaN (unstable) at every grid point.
 
     Notes
     -----
     J(p) = R_v[max_x W(p; v, x)] (:func:`critical_index`), minimised by
     :func:`minimise_bounded`: the grid is one
-    :func:`~rideq.analysis.study.parameter_study` over the bounds (kept as
-    ``map``), the polish evaluates single sweeps.  A variant unstable at
-    any speed has J = NaN and is never chosen.  This is seed 002's procedure
-    (sec. 5.2.2, Table 8) as an explicit minimax: the seed reads the minima of
-    its Wz-damping curves by eye, at one speed at a time.
+    :func:`~rideq.analysis.study.parameter_study` over the bounds (kept as ``map``), the
+    polish evaluates single sweeps.  A variant unstable at any speed has J = NaN and is
+    never chosen.  This is seed 002's procedure (sec. 5.2.2, Table 8) as an explicit
+    minimax: the seed reads the minima of its Wz-damping curves by eye, one speed at a time.
 
     Examples
     --------
@@ -776,98 +862,7 @@ def optimise(
     kw = {"location": location, "reduce": reduce, "direction": direction}
     obj = critical_index(grid, objective, **kw).transpose(*names)
     kmh = np.asarray(grid.speed_kmh.values, dtype=float)
-    freq = grid.frequency.values
-
-    rows: list[dict[str, Any]] = [
-        {
-            "stage": "grid",
-            **{k: float(m) for k, m in zip(names, point, strict=True)},
-            "objective": float(obj.values[idx]),
-        }
-        for idx, point in zip(
-            np.ndindex(obj.shape),
-            zip(*(m.ravel() for m in np.meshgrid(*levels, indexing="ij")), strict=True),
-            strict=True,
-        )
-    ]
-    cache: dict[tuple[float, ...], tuple[float, xr.Dataset]] = {}
-
-    def run(x: np.ndarray) -> tuple[float, xr.Dataset]:
-        key = tuple(float(v) for v in x)
-        if key not in cache:
-            with warnings.catch_warnings():
-                warnings.filterwarnings("ignore", _UNSTABLE_WARNING, RuntimeWarning)
-                ds = sweep(
-                    veh.with_changes(**dict(zip(names, key, strict=True))),
-                    trk,
-                    kmh,
-                    freq,
-                    locations=locations,
-                )
-            cache[key] = (float(critical_index(ds, objective, **kw)), ds)
-        return cache[key]
-
-    def fun(x: np.ndarray) -> float:
-        value = run(x)[0]
-        rows.append(
-            {"stage": "polish", **dict(zip(names, map(float, x), strict=True)), "objective": value}
-        )
-        return value
-
-    res = _polish(fun, lo, hi, levels, obj.values, xtol, ftol, polish)
-    best = {k: float(v) for k, v in zip(names, res.x, strict=True)}
-    after, ds_after = run(res.x)
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", _UNSTABLE_WARNING, RuntimeWarning)
-        ds_before = sweep(veh, trk, kmh, freq, locations=locations)
-    before = float(critical_index(ds_before, objective, **kw))
-
-    # sensitivity: range of J along each parameter's grid line through the best grid point
-    vals = np.where(np.isfinite(obj.values), obj.values, np.nan)
-    ib = np.unravel_index(int(np.nanargmin(vals)), vals.shape)
-    sensitivity = {}
-    for d, k in enumerate(names):
-        line = vals[tuple(slice(None) if j == d else ib[j] for j in range(len(names)))]
-        sensitivity[k] = float(np.nanmax(line) - np.nanmin(line))
-
-    def crit(ds: xr.Dataset) -> xr.DataArray:
-        if location == "critical":
-            return critical_point(ds, objective, reduce=None, direction=direction)
-        at = _index(ds, objective, direction).sel(location=location)
-        return xr.DataArray(
-            np.full(at.sizes["speed"], location), dims=("speed",), coords={"speed": at.speed}
-        ).assign_coords(value=("speed", at.values))
-
-    spec = veh.family.params
-    grid = grid.assign(objective=obj)
-    grid.attrs.update(
-        optimum=" ".join(f"{k}={v:.6g}" for k, v in best.items()),
-        history=grid.attrs.get("history", "") + f"; rideq {__version__} optimise, {t0}",
-    )
-    initial = {
-        k: float(veh.params[k]) if veh.params.get(k) is not None else math.nan for k in names
-    }
-    return Optimum(
-        names=names,
-        parameters=best,
-        initial=initial,
-        bounds={k: (float(a), float(b)) for k, a, b in zip(names, lo, hi, strict=True)},
-        units={k: spec[k].unit for k in names},
-        objective=objective,
-        location=location,
-        reduce=reduce,
-        direction=direction,
-        speed_kmh=kmh,
-        objective_before=before,
-        objective_after=after,
-        critical_before=crit(ds_before),
-        critical_after=crit(ds_after),
-        at_bound={k: bool(b) for k, b in zip(names, res.at_bound, strict=True)},
-        sensitivity=sensitivity,
-        map=grid,
-        baseline=ds_before,
-        sweep=ds_after,
-        vehicle=veh.with_changes(**best),
-        evaluations=pd.DataFrame(rows),
-        result=res,
-    )
+    ev = _Evaluations(veh, trk, names, kmh, grid.frequency.values, locations, objective, kw)
+    ev.add_grid(levels, obj)
+    res = _polish(ev.polish_point, lo, hi, levels, obj.values, xtol, ftol, polish)
+    return ev.optimum(res, grid.assign(objective=obj), lo, hi, t0)

@@ -441,31 +441,8 @@ def read_time_series(
     if values.shape[0] < 2:
         raise InputError(f"{p}: need at least two samples (got {values.shape[0]})")
     if header[0] == "time_s":
-        t = values[:, 0]
-        dt = np.diff(t)
-        bad = dt <= 0
-        if bad.any():
-            i = int(np.argmax(bad)) + 1
-            raise InputError(
-                f"{p}, line {lines[i]}, field time_s: time {t[i]:g} s does not increase "
-                f"(previous {t[i - 1]:g} s on line {lines[i - 1]})"
-            )
-        step = float(np.median(dt))
-        off = np.abs(dt - step) > _UNIFORM_RTOL * step
-        if off.any():
-            i = int(np.argmax(off)) + 1
-            raise InputError(
-                f"{p}, line {lines[i]}, field time_s: non-uniform sampling, step "
-                f"{dt[i - 1]:g} s differs from the median step {step:g} s by more than 1 %"
-            )
-        fs = (t.size - 1) / (t[-1] - t[0])
-        if md.sample_rate_hz is not None and abs(md.sample_rate_hz - fs) > 0.01 * fs:
-            raise InputError(
-                f"{file_context(md.path, 'sample_rate_hz')}: sample_rate_hz = "
-                f"{md.sample_rate_hz:g} Hz disagrees with the time column of {p} ({fs:g} Hz)"
-            )
-        data = values[:, 1:]
-        names = header[1:]
+        t, fs = _time_column(p, values[:, 0], lines, md)
+        data, names = values[:, 1:], header[1:]
     else:
         if md.sample_rate_hz is None:
             raise InputError(
@@ -474,8 +451,44 @@ def read_time_series(
             )
         fs = md.sample_rate_hz
         t = np.arange(values.shape[0]) / fs
-        data = values
-        names = header
+        data, names = values, header
+    channels, speed = _channels(p, data, names, lines)
+    return TimeSeries(
+        path=p, time=t, sample_rate=float(fs), channels=channels, meta=md, speed_kmh=speed
+    )
+
+
+def _time_column(p: Path, t: np.ndarray, lines, md: MeasurementMeta) -> tuple[np.ndarray, float]:
+    """Check a ``time_s`` column (increasing, uniform within 1 %, agreeing with the
+    sidecar's sample rate); (t [s], sample rate [Hz])."""
+    dt = np.diff(t)
+    bad = dt <= 0
+    if bad.any():
+        i = int(np.argmax(bad)) + 1
+        raise InputError(
+            f"{p}, line {lines[i]}, field time_s: time {t[i]:g} s does not increase "
+            f"(previous {t[i - 1]:g} s on line {lines[i - 1]})"
+        )
+    step = float(np.median(dt))
+    off = np.abs(dt - step) > _UNIFORM_RTOL * step
+    if off.any():
+        i = int(np.argmax(off)) + 1
+        raise InputError(
+            f"{p}, line {lines[i]}, field time_s: non-uniform sampling, step "
+            f"{dt[i - 1]:g} s differs from the median step {step:g} s by more than 1 %"
+        )
+    fs = (t.size - 1) / (t[-1] - t[0])
+    if md.sample_rate_hz is not None and abs(md.sample_rate_hz - fs) > 0.01 * fs:
+        raise InputError(
+            f"{file_context(md.path, 'sample_rate_hz')}: sample_rate_hz = "
+            f"{md.sample_rate_hz:g} Hz disagrees with the time column of {p} ({fs:g} Hz)"
+        )
+    return t, fs
+
+
+def _channels(p: Path, data: np.ndarray, names, lines) -> tuple[dict, np.ndarray | None]:
+    """({direction: acceleration [m/s²]}, speed [km/h] or None) from the data columns,
+    each value checked to be physical (naming file, line and field)."""
     channels, speed = {}, None
     for j, n in enumerate(names):
         col = np.ascontiguousarray(data[:, j])
@@ -498,9 +511,7 @@ def read_time_series(
         if np.ptp(col) == 0:
             raise InputError(f"{p}, field {n}: the record is constant ({col[0]:g} m/s²): no signal")
         channels[_CHANNEL_DIRECTION[n]] = col
-    return TimeSeries(
-        path=p, time=t, sample_rate=float(fs), channels=channels, meta=md, speed_kmh=speed
-    )
+    return channels, speed
 
 
 _COLUMN = {"z": "az_m_s2", "y": "ay_m_s2", "x": "ax_m_s2"}

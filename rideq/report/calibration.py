@@ -169,7 +169,6 @@ def _spectrum_figure(sp: dict, result) -> str:
 def calibration_report(result, path=None) -> str:
     """Render the report; write it to ``path`` if given. Returns the HTML text."""
     d = result.as_dict()
-    eff = d["effect"]
     summary = html_table(
         ["model", "log-spectral distance [dB]", "weighted r.m.s. error [-]"],
         [
@@ -182,11 +181,43 @@ def calibration_report(result, path=None) -> str:
             ["estimation noise floor", d["noise_floor_db"], ""],
         ],
     )
-    from ..measure.calibrate import VERDICTS
+    figs = "".join(
+        f"<figure><img alt='spectra' src='{_spectrum_figure(sp, result)}'>"
+        "<figcaption>Measured PSD with its χ² 90 % band, model before and after, and the "
+        "dB residual.</figcaption></figure>"
+        for sp in result.spectra
+    )
+    html = html_page(
+        f"rideq calibration: {d['vehicle']}",
+        [
+            (
+                "Result",
+                _result_html(d, result)
+                + summary
+                + f"<p>Track level factor {d['track_level']:.3g}, track-shape slope "
+                f"{d['track_slope_db_per_octave']:+.2f} dB/octave; band "
+                + ", ".join(f"{b[0]:.3g}–{b[1]:.3g} Hz" for b in result.bands)
+                + (f" ({escape(d['band_reason'])})" if d["band_reason"] else "")
+                + f"; speeds {result.speeds_kmh} km/h.</p>",
+            ),
+            ("Measured vs model", figs),
+            ("Residual features (declared model)", _features_html(d, result)),
+            ("Candidates", _candidates_html(d)),
+        ],
+        subtitle="Measurements: " + ", ".join(result.measurements),
+    )
+    if path is not None:
+        from .._fileio import write_text_atomic
 
-    verdict = f"<p>Verdict: <b>{escape(d['verdict'])}</b> — {escape(VERDICTS[d['verdict']])}.</p>"
-    chosen = ""
+        write_text_atomic(path, html)
+    return html
+
+
+def _identified_html(d: dict, result) -> str:
+    """The identified effects, each with its parameter table (verdict ``effect``)."""
+    out = ""
     # documents written before the effects list (one effect) render the same way
+    eff = d["effect"]
     effs = d.get("effects", [eff] if eff else [])
     objs = getattr(result, "effects", [result.effect] if eff else [])
     for i, (e, c) in enumerate(zip(effs, objs, strict=True)):
@@ -196,7 +227,7 @@ def calibration_report(result, path=None) -> str:
             if "error_after" in e
             else ""
         )
-        chosen += (
+        out += (
             f"<p>Identified effect{'' if i == 0 else ' (on top of the above)'}: "
             f"<b>{escape(e['name'])}</b>{head}</p>"
             + html_table(
@@ -204,7 +235,16 @@ def calibration_report(result, path=None) -> str:
                 effect_rows(e["name"], e["parameters"], e["uncertainty"], c.fixed_keys, c.raw),
             )
         )
-    if eff:
+    return out
+
+
+def _result_html(d: dict, result) -> str:
+    """Verdict, identified effects or best candidate, artefacts, what remains."""
+    from ..measure.calibrate import VERDICTS
+
+    verdict = f"<p>Verdict: <b>{escape(d['verdict'])}</b> — {escape(VERDICTS[d['verdict']])}.</p>"
+    chosen = _identified_html(d, result)
+    if d["effect"]:
         chosen += (
             "<p class='note'>1-sigma linearised from the fit's Jacobian (octave-weighted, "
             "correlated lines accounted for); “not identifiable”: the data do not constrain "
@@ -243,6 +283,29 @@ def calibration_report(result, path=None) -> str:
             + "; ".join(f"{escape(x['name'])} ({escape(x['reason'])})" for x in d["not_applicable"])
             + "</p>"
         )
+    return chosen
+
+
+def _features_html(d: dict, result) -> str:
+    """The declared model's residual features per measurement, and speed-scaling families."""
+    feats = "".join(
+        f"<p>{escape(m)}: level {ft['level_db']:+.2f} dB, slope {ft['slope_db_per_octave']:+.2f} "
+        f"dB/octave, peaks {[round(p['frequency_hz'], 2) for p in ft['peaks']]}, dips "
+        f"{[round(p['frequency_hz'], 2) for p in ft['dips']]} Hz</p>"
+        for m, ft in zip(result.measurements, d["residual_features"], strict=True)
+    )
+    fam = d["speed_scaling_families"]
+    if fam:
+        feats += (
+            "<p>Peaks scaling with speed (periodic track?): "
+            + ", ".join(f"λ = {x['wavelength_m']:.2f} m" for x in fam)
+            + "</p>"
+        )
+    return feats
+
+
+def _candidates_html(d: dict) -> str:
+    """The table of every candidate fitted, with how a candidate is kept."""
     cands = html_table(
         ["candidate", "ΔBIC vs no effect", "LSD after [dB]", "parameters"],
         [
@@ -258,57 +321,14 @@ def calibration_report(result, path=None) -> str:
             for c in d["candidates"]
         ],
     )
-    figs = "".join(
-        f"<figure><img alt='spectra' src='{_spectrum_figure(sp, result)}'>"
-        "<figcaption>Measured PSD with its χ² 90 % band, model before and after, and the "
-        "dB residual.</figcaption></figure>"
-        for sp in result.spectra
+    return (
+        cands + "<p class='note'>BIC with the track level, a track-shape slope and a "
+        "white sensor-noise floor fitted in every hypothesis; an effect is kept "
+        "when it lowers the BIC by more than 10, and reported when the model with it "
+        "is consistent with the measurement (deviance goodness-of-fit test"
+        + _gof_text(d.get("goodness_of_fit"))
+        + ").</p>"
     )
-    feats = "".join(
-        f"<p>{escape(m)}: level {ft['level_db']:+.2f} dB, slope {ft['slope_db_per_octave']:+.2f} "
-        f"dB/octave, peaks {[round(p['frequency_hz'], 2) for p in ft['peaks']]}, dips "
-        f"{[round(p['frequency_hz'], 2) for p in ft['dips']]} Hz</p>"
-        for m, ft in zip(result.measurements, d["residual_features"], strict=True)
-    )
-    fam = d["speed_scaling_families"]
-    if fam:
-        feats += (
-            "<p>Peaks scaling with speed (periodic track?): "
-            + ", ".join(f"λ = {x['wavelength_m']:.2f} m" for x in fam)
-            + "</p>"
-        )
-    html = html_page(
-        f"rideq calibration: {d['vehicle']}",
-        [
-            (
-                "Result",
-                chosen
-                + summary
-                + f"<p>Track level factor {d['track_level']:.3g}, track-shape slope "
-                f"{d['track_slope_db_per_octave']:+.2f} dB/octave; band "
-                + ", ".join(f"{b[0]:.3g}–{b[1]:.3g} Hz" for b in result.bands)
-                + (f" ({escape(d['band_reason'])})" if d["band_reason"] else "")
-                + f"; speeds {result.speeds_kmh} km/h.</p>",
-            ),
-            ("Measured vs model", figs),
-            ("Residual features (declared model)", feats),
-            (
-                "Candidates",
-                cands + "<p class='note'>BIC with the track level, a track-shape slope and a "
-                "white sensor-noise floor fitted in every hypothesis; an effect is kept "
-                "when it lowers the BIC by more than 10, and reported when the model with it "
-                "is consistent with the measurement (deviance goodness-of-fit test"
-                + _gof_text(d.get("goodness_of_fit"))
-                + ").</p>",
-            ),
-        ],
-        subtitle="Measurements: " + ", ".join(result.measurements),
-    )
-    if path is not None:
-        from .._fileio import write_text_atomic
-
-        write_text_atomic(path, html)
-    return html
 
 
 def _gof_text(g) -> str:

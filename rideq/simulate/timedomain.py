@@ -14,6 +14,18 @@ its exact transition matrix e^{A h}; the input between two samples is the
 cubic Hermite interpolant built from r and ṙ at both ends (see
 :func:`discretize`).  Accelerations come from the state equation itself,
 q̈ = M⁻¹(B_k r + B_c ṙ − C q̇ − K q), never from finite differences.
+
+Accuracy.  x_{k+1} = e^{Ah} x_k + Σ_i G_i U_i (:func:`discretize`), with h = 1/fs and
+U_i the coefficients of the input polynomial on the step.  With the cubic Hermite hold
+the input is exact for profiles that are cubic in time over each step; for a smooth
+profile its error is at most h⁴/384 · max|r⁽⁴⁾|, so the response error is O(h⁴): the
+interpolant of a harmonic input at frequency f is attenuated by about (2πf h)⁴/720
+(8e-3 at f = fs/4, 5e-4 at fs/8, 3e-5 at fs/16), and the error of the sampled response
+is of that order or smaller (its images at fs ± f partly alias back).  The linear hold
+is exact for piecewise-linear inputs and O(h²) otherwise (attenuation about
+(2πf h)²/12: 0.2 at fs/4).  Accelerations of a body that follows its input
+quasi-statically (below its resonance f_n) are a small difference of large terms, so
+their relative error is larger by about (f_n/f)².
 """
 
 from __future__ import annotations
@@ -371,52 +383,13 @@ def simulate(
 
     Notes
     -----
-    Wheel j is at track coordinate ξ_j(t) = ξ_0 + V t − (x_1 − x_j): it meets
-    a feature τ_j = (x_1 − x_j)/V after wheel 1.  Channel (j, kind) receives
-    r = p_kind(ξ_j) and ṙ = V p′_kind(ξ_j).  The run starts at rest.
-
-    Integration: x_{k+1} = e^{Ah} x_k + Σ_i G_i U_i (:func:`discretize`), with
-    h = 1/fs and U_i the coefficients of the input polynomial on the step.
-    The transition of the state is exact; the only approximation is the input
-    between samples.  With the cubic Hermite hold the input is exact for
-    profiles that are cubic in time over each step; for a smooth profile its
-    error is at most h⁴/384 · max|r⁽⁴⁾|, so the response error is O(h⁴): the
-    interpolant of a harmonic input at frequency f is attenuated by about
-    (2πf h)⁴/720 (8e-3 at f = fs/4, 5e-4 at fs/8, 3e-5 at fs/16), and the
-    error of the sampled response is of that order or smaller (its images
-    at fs ± f partly alias back).  The linear hold is exact for
-    piecewise-linear inputs and O(h²) otherwise (attenuation about
-    (2πf h)²/12: 0.2 at fs/4).  Accelerations of a body that follows its
-    input quasi-statically (below its resonance f_n) are a small difference
-    of large terms, so their relative error is larger by about (f_n/f)².
-
+    Wheel j is at ξ_j(t) = ξ_0 + V t − (x_1 − x_j) and the run starts at rest; the
+    transition of the state is exact and the input between samples is the only
+    approximation (its accuracy: this module's docstring, "Accuracy").
     Accelerations are q̈ = M⁻¹(B_k r + B_c ṙ − C q̇ − K q) at each sample;
     velocities and displacements are rows of the state.
     """
-    if not isinstance(lin, LinearSystem):
-        raise TypeError(f"lin must be a rideq.model.LinearSystem, got {type(lin).__name__}")
-    if quantity not in QUANTITIES:
-        raise ValueError(f"quantity must be one of {list(QUANTITIES)}, got {quantity!r}")
-    if hold not in _HOLD_ORDER:
-        raise ValueError(f"hold must be one of {list(_HOLD_ORDER)}, got {hold!r}")
-    if not (math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration must be positive and finite, got {duration!r} s")
-    if not (math.isfinite(fs) and fs > 0):
-        raise ValueError(f"sample rate must be positive and finite, got {fs!r} Hz")
-    if isinstance(settle, str):
-        if settle != "auto":
-            raise ValueError(f"settle must be a time [s] or 'auto', got {settle!r}")
-        settle_time = settling_time(lin)
-    else:
-        settle_time = float(settle)
-        if not (math.isfinite(settle_time) and settle_time >= 0):
-            raise ValueError(f"settle must be ≥ 0 and finite, got {settle!r} s")
-        if not lin.is_stable():
-            raise ValueError(
-                f"the system is unstable at {lin.speed:.3g} m/s; "
-                "a time-domain simulation would diverge"
-            )
-
+    settle_time = _checked_settle(lin, duration, fs, quantity, hold, settle)
     names = _output_names(lin, outputs)
     rows = np.array([lin.output_index(n) for n in names], dtype=int)
     V = float(lin.speed)
@@ -425,65 +398,12 @@ def simulate(
     n_keep = int(round(duration * fs))
     if n_keep < 1:
         raise ValueError(f"duration {duration} s at {fs} Hz gives no samples")
-    n_total = n_settle + n_keep
-    t_end = (n_total - 1) * h
+    t_end = (n_settle + n_keep - 1) * h
 
-    offsets = np.array([lin.wheel_positions[0] - lin.wheel_positions[w - 1] for w, _ in lin.inputs])
-    span = float(np.max(offsets, initial=0.0)) - float(np.min(offsets, initial=0.0))
-    needed = V * t_end + span
-    resolved, seeds = _resolve_profiles(lin, profiles, needed, V, fs, seed, dx)
-    xi0 = _start_coordinate(resolved, lin, offsets, V * t_end, start)
-    from rideq.track import TrackSpectrum
-
-    if not wheel_inputs and isinstance(profiles, TrackSpectrum):
-        wheel_inputs = profiles.wheel_periodic
-    wheel_phases = np.random.default_rng([0 if seed is None else seed, 7]).uniform(
-        0.0, 2 * math.pi, (len(wheel_inputs), len(lin.inputs))
+    track_inputs, xi0, seeds = _track_inputs(
+        lin, profiles, fs, t_end, seed, dx, start, wheel_inputs
     )
-
-    # --- matrices -----------------------------------------------------------
-    A, B = lin.state_space()
-    n = lin.n
-    m = len(lin.inputs)
-    order = _HOLD_ORDER[hold]
-    Phi, G = discretize(A, B, h, order)
-    Gcat = np.concatenate(list(G), axis=1)  # (2n, (order+1)·2m)
-    D = lin.outputs[rows]  # (p, n)
-    if quantity == "displacement":
-        Cx = np.hstack([D, np.zeros_like(D)])
-        Du = np.zeros((len(rows), 2 * m))
-    elif quantity == "velocity":
-        Cx = np.hstack([np.zeros_like(D), D])
-        Du = np.zeros((len(rows), 2 * m))
-    else:
-        Cx = D @ A[n:]  # D·[−M⁻¹K, −M⁻¹C]
-        Du = D @ B[n:]  # D·M⁻¹[B_k, B_c]
-
-    # --- integrate in blocks ------------------------------------------------
-    values = np.empty((len(rows), n_keep))
-    x = np.zeros(2 * n)
-    k0 = 0
-    while k0 < n_total:
-        k1 = min(n_total, k0 + _BLOCK)
-        # samples k0 … k1 (one past the block, for the hold on the last step)
-        kk = np.arange(k0, min(k1 + 1, n_total))
-        r, rd = _inputs(resolved, lin, offsets, xi0 + V * kk * h, V)
-        _add_wheel_inputs(r, rd, wheel_inputs, wheel_phases, lin, offsets, xi0 + V * kk * h, V)
-        X = np.empty((kk.size, 2 * n))
-        X[0] = x
-        if kk.size > 1:
-            U = _hold_coefficients(r, rd, h, order).reshape(kk.size - 1, -1)
-            W = U @ Gcat.T
-            _recurse(Phi, W, X)
-        # keep samples k0 … k1−1 (the last one starts the next block)
-        nb = k1 - k0
-        lo = max(0, n_settle - k0)
-        if lo < nb:
-            u = np.concatenate([r[lo:nb], rd[lo:nb]], axis=1)
-            values[:, k0 + lo - n_settle : k1 - n_settle] = (X[lo:nb] @ Cx.T + u @ Du.T).T
-        x = X[-1] if kk.size > nb else X[nb - 1]
-        k0 = k1
-
+    values = _integrate(lin, rows, quantity, hold, h, n_settle, n_keep, track_inputs)
     meta = {
         "settle": n_settle * h,
         "settle_units": "s",
@@ -506,6 +426,105 @@ def simulate(
         fs=float(fs),
         meta=meta,
     )
+
+
+def _track_inputs(lin, profiles, fs, t_end, seed, dx, start, wheel_inputs):
+    """(inputs(kk) → (r, ṙ) at sample indices kk, ξ_0 [m], profile seeds): the profiles
+    resolved (synthesised from spectra where needed) long enough for the run, and the
+    per-wheel periodic inputs with their random phases."""
+    V = float(lin.speed)
+    h = 1.0 / fs
+    offsets = np.array([lin.wheel_positions[0] - lin.wheel_positions[w - 1] for w, _ in lin.inputs])
+    span = float(np.max(offsets, initial=0.0)) - float(np.min(offsets, initial=0.0))
+    resolved, seeds = _resolve_profiles(lin, profiles, V * t_end + span, V, fs, seed, dx)
+    xi0 = _start_coordinate(resolved, lin, offsets, V * t_end, start)
+    from rideq.track import TrackSpectrum
+
+    if not wheel_inputs and isinstance(profiles, TrackSpectrum):
+        wheel_inputs = profiles.wheel_periodic
+    wheel_phases = np.random.default_rng([0 if seed is None else seed, 7]).uniform(
+        0.0, 2 * math.pi, (len(wheel_inputs), len(lin.inputs))
+    )
+
+    def track_inputs(kk):
+        """r, ṙ of every input channel at samples kk."""
+        xi = xi0 + V * kk * h
+        r, rd = _inputs(resolved, lin, offsets, xi, V)
+        _add_wheel_inputs(r, rd, wheel_inputs, wheel_phases, lin, offsets, xi, V)
+        return r, rd
+
+    return track_inputs, xi0, seeds
+
+
+def _checked_settle(lin, duration, fs, quantity, hold, settle) -> float:
+    """Check the arguments of :func:`simulate`; the settling time [s]."""
+    if not isinstance(lin, LinearSystem):
+        raise TypeError(f"lin must be a rideq.model.LinearSystem, got {type(lin).__name__}")
+    if quantity not in QUANTITIES:
+        raise ValueError(f"quantity must be one of {list(QUANTITIES)}, got {quantity!r}")
+    if hold not in _HOLD_ORDER:
+        raise ValueError(f"hold must be one of {list(_HOLD_ORDER)}, got {hold!r}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be positive and finite, got {duration!r} s")
+    if not (math.isfinite(fs) and fs > 0):
+        raise ValueError(f"sample rate must be positive and finite, got {fs!r} Hz")
+    if isinstance(settle, str):
+        if settle != "auto":
+            raise ValueError(f"settle must be a time [s] or 'auto', got {settle!r}")
+        return settling_time(lin)
+    settle_time = float(settle)
+    if not (math.isfinite(settle_time) and settle_time >= 0):
+        raise ValueError(f"settle must be ≥ 0 and finite, got {settle!r} s")
+    if not lin.is_stable():
+        raise ValueError(
+            f"the system is unstable at {lin.speed:.3g} m/s; a time-domain simulation would diverge"
+        )
+    return settle_time
+
+
+def _output_maps(lin: LinearSystem, rows, quantity: str, A, B):
+    """(Cx, Du): output = Cx·x + Du·[r, ṙ] for the requested quantity."""
+    n, m = lin.n, len(lin.inputs)
+    D = lin.outputs[rows]  # (p, n)
+    if quantity == "displacement":
+        return np.hstack([D, np.zeros_like(D)]), np.zeros((len(rows), 2 * m))
+    if quantity == "velocity":
+        return np.hstack([np.zeros_like(D), D]), np.zeros((len(rows), 2 * m))
+    return D @ A[n:], D @ B[n:]  # D·[−M⁻¹K, −M⁻¹C], D·M⁻¹[B_k, B_c]
+
+
+def _integrate(lin, rows, quantity, hold, h, n_settle, n_keep, track_inputs) -> NDArray:
+    """Integrate from rest over n_settle + n_keep samples in blocks; the kept outputs.
+
+    ``track_inputs(kk) → (r, ṙ)`` gives the inputs at sample indices kk."""
+    A, B = lin.state_space()
+    order = _HOLD_ORDER[hold]
+    Phi, G = discretize(A, B, h, order)
+    Gcat = np.concatenate(list(G), axis=1)  # (2n, (order+1)·2m)
+    Cx, Du = _output_maps(lin, rows, quantity, A, B)
+    n_total = n_settle + n_keep
+    values = np.empty((len(rows), n_keep))
+    x = np.zeros(2 * lin.n)
+    k0 = 0
+    while k0 < n_total:
+        k1 = min(n_total, k0 + _BLOCK)
+        # samples k0 … k1 (one past the block, for the hold on the last step)
+        kk = np.arange(k0, min(k1 + 1, n_total))
+        r, rd = track_inputs(kk)
+        X = np.empty((kk.size, 2 * lin.n))
+        X[0] = x
+        if kk.size > 1:
+            U = _hold_coefficients(r, rd, h, order).reshape(kk.size - 1, -1)
+            _recurse(Phi, U @ Gcat.T, X)
+        # keep samples k0 … k1−1 (the last one starts the next block)
+        nb = k1 - k0
+        lo = max(0, n_settle - k0)
+        if lo < nb:
+            u = np.concatenate([r[lo:nb], rd[lo:nb]], axis=1)
+            values[:, k0 + lo - n_settle : k1 - n_settle] = (X[lo:nb] @ Cx.T + u @ Du.T).T
+        x = X[-1] if kk.size > nb else X[nb - 1]
+        k0 = k1
+    return values
 
 
 def _recurse(Phi: NDArray, W: NDArray, X: NDArray) -> None:
