@@ -8,7 +8,8 @@ a study of sweeps and a measured-record evaluation, and a new variable is declar
 once.  Tables: :data:`SWEEP` (:func:`rideq.sweep` and the parameter studies that
 stack sweeps, :mod:`rideq.analysis.study`), :data:`SERIES` (a measured record's
 comfort, :meth:`rideq.comfort.SeriesComfort.to_dataset`), :data:`STUDY` (the study's
-own coordinates).
+own coordinates), :data:`SIMULATION` (a time-domain record,
+:meth:`rideq.simulate.Simulation.to_dataset`).
 
 This module imports nothing from rideq: every layer may use it.
 """
@@ -22,6 +23,7 @@ __all__ = [
     "SWEEP",
     "SERIES",
     "STUDY",
+    "SIMULATION",
     "TABLES",
     "attrs",
     "variable",
@@ -171,10 +173,20 @@ STUDY: dict[str, dict[str, str]] = {
 """The parameter study's own coordinates (its variables are :data:`SWEEP`'s; the varied
 parameters take their unit and description from the vehicle family's declaration)."""
 
+SIMULATION: dict[str, dict[str, str]] = {
+    "acceleration": {"units": "m s-2", "long_name": "simulated acceleration"},
+    "velocity": {"units": "m s-1", "long_name": "simulated velocity"},
+    "displacement": {"units": "m", "long_name": "simulated displacement"},
+    "output": {"long_name": "output of the linear system (body.dof or attachment)"},
+    "time": {"units": "s", "long_name": "time after settling", "standard_name": "time"},
+}
+"""A time-domain record (:meth:`rideq.simulate.Simulation.to_dataset`)."""
+
 TABLES: dict[str, Mapping[str, Mapping[str, str]]] = {
     "sweep": SWEEP,
     "series": SERIES,
     "study": STUDY,
+    "simulation": SIMULATION,
 }
 """Every table, by Dataset kind."""
 

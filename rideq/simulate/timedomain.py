@@ -276,22 +276,20 @@ class Simulation:
 
     def to_dataset(self):
         """The record as an :class:`xarray.Dataset` (variable named after ``quantity``,
-        dims ``(output, time)``, with ``units`` and ``long_name`` attributes)."""
+        dims ``(output, time)``), its metadata from :data:`rideq.schema.SIMULATION`."""
         import xarray as xr
 
-        ds = xr.Dataset(
-            {
-                self.quantity: (
-                    ("output", "time"),
-                    self.values,
-                    {"units": self.units, "long_name": f"simulated {self.quantity}"},
-                )
-            },
+        from rideq.schema import CONVENTIONS, SIMULATION, variable
+
+        return xr.Dataset(
+            {self.quantity: variable(self.quantity, ("output", "time"), self.values, SIMULATION)},
             coords={
-                "output": ("output", list(self.output_names)),
-                "time": ("time", self.time, {"units": "s", "long_name": "time after settling"}),
+                "output": variable("output", "output", list(self.output_names), SIMULATION),
+                "time": variable("time", "time", self.time, SIMULATION),
             },
             attrs={
+                "Conventions": CONVENTIONS,
+                "title": f"rideq time-domain simulation ({self.quantity})",
                 "speed": self.speed,
                 "speed_units": "m s-1",
                 "sample_rate": self.fs,
@@ -299,7 +297,6 @@ class Simulation:
                 **{k: _attr(v) for k, v in self.meta.items()},
             },
         )
-        return ds
 
     def to_pandas(self):
         """The record as a :class:`pandas.DataFrame` indexed by time [s], one column per output."""

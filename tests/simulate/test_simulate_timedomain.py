@@ -260,6 +260,21 @@ def test_dataset_and_frame_carry_units(helpers):
         sim["nope"]
 
 
+@pytest.mark.parametrize("quantity", ["displacement", "velocity", "acceleration"])
+def test_dataset_units_agree_with_the_record_and_the_schema(helpers, quantity):
+    """Issue 20 §1: a simulated record's Dataset takes its metadata from rideq.schema,
+    and the schema's unit is the one the simulator computes in (Simulation.units)."""
+    from rideq.schema import CONVENTIONS, SIMULATION
+
+    lin = helpers.beam(speed=30.0)
+    prof = helpers.HarmonicProfile(1e-3, 8.0, 3000.0)
+    sim = simulate(lin, {"vertical": prof}, 1.0, 64.0, settle=0.5, quantity=quantity)
+    ds = sim.to_dataset()
+    assert ds[quantity].attrs["units"] == sim.units == SIMULATION[quantity]["units"]
+    assert ds.attrs["Conventions"] == CONVENTIONS
+    assert ds["time"].attrs == SIMULATION["time"]
+
+
 def test_simulate_writes_no_files_and_imports_no_measurement_code():
     """Issue 20 item 3: rideq.measure.io owns the measurement format; the simulator is
     below it (a Simulation is written with rideq.measure.io.write_measurement)."""
