@@ -20,9 +20,9 @@ import time
 from pathlib import Path
 
 import rideq
+from rideq._validate import default_frequency
 from rideq.measure.calibrate import calibrate
 from rideq.measure.measurement import load_measurement
-from rideq.speedsweep import default_frequency
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "measured"
 
