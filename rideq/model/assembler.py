@@ -233,10 +233,15 @@ class _Template:
         inputs: dict[tuple[int, str], np.ndarray] = {}  # channel → (law, k|c, n)
         self.other: list[Element] = []
         for el in model.elements:
-            rec = [_Recorder(st0, v) for v in (1.0, 2.0, 3.0)]
-            for r in rec:
-                el.stamp(r)
-            laws = _speed_law(*(r.calls for r in rec))
+            if el.speed_dependent:  # find its law from stamps at three speeds
+                rec = [_Recorder(st0, v) for v in (1.0, 2.0, 3.0)]
+                for r in rec:
+                    el.stamp(r)
+                laws = _speed_law(*(r.calls for r in rec))
+            else:  # declared independent of V: one stamp, every value constant
+                rec = [_Recorder(st0, 1.0)]
+                el.stamp(rec[0])
+                laws = [tuple((v, 0.0) for v in c[4]) for c in rec[0].calls]
             if laws is None or any(
                 c[0] == "M" and law[0][1] for c, law in zip(rec[0].calls, laws, strict=True)
             ):
