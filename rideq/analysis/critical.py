@@ -59,6 +59,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CONDITIONS",
+    "FREQUENCY_DEFINITIONS",
     "TABLE_COLUMNS",
     "CarbodyMode",
     "bogie_base_speeds",
@@ -81,6 +82,19 @@ CONDITIONS = {
     "bogie_base_zero": "bogie-base filter zero: no excitation through the pivots",
     "wheelbase_zero": "wheelbase filter zero at the mode frequency: no excitation",
     "hunting": "linear critical (hunting) speed: least damping ratio crosses zero",
+}
+
+#: The mode frequencies rideq shows, one definition each (issue 25 item 5: one mode had
+#: three frequencies on three pages, none labelled).  Keys are the short labels used as
+#: column headers; every table or listing names the one it shows.
+FREQUENCY_DEFINITIONS = {
+    "f_n": "undamped natural frequency of the coupled model, K φ = ω² M φ with the "
+    "creep elements removed (independent of speed; hunting: the frequency at onset, "
+    "where ζ = 0 and all definitions coincide)",
+    "|λ|/2π": "modulus of the damped eigenvalue λ of the state matrix at speed V over 2π "
+    "(the undamped frequency of that damped mode)",
+    "f_d": "damped frequency Im λ/2π at speed V (the frequency the mode vibrates at; "
+    "f_d = |λ|/2π·√(1 − ζ²))",
 }
 
 #: Columns of :func:`critical_velocity_table`, in order.
@@ -455,6 +469,7 @@ def critical_velocity_table(
             "speed_range_kmh": (lo, hi),
             "orders": int(orders),
             "hunting": hunting_note,
+            "frequency": "frequency_hz is f_n, the " + FREQUENCY_DEFINITIONS["f_n"],
             "formulas": (
                 "symmetric modes: maxima V = p f/m, zeros V = p f/(m - 1/2); antisymmetric "
                 "modes: maxima V = p f/(m - 1/2), zeros V = p f/m (p = 2 lb, seed 003 eq. 13); "
@@ -575,6 +590,8 @@ def _summary_lines(df: pd.DataFrame) -> list[str]:
             f"p = {a['bogie_distance_m']:.3f} m, wheelbase w = {a['wheelbase_m']:.3f} m; "
             f"speeds {lo:g}–{hi:g} km/h, orders 1–{a.get('orders', '')}."
         )
+    if "frequency" in a:
+        lines.append(f"Frequencies: {a['frequency']}.")
     if "formulas" in a:
         lines.append(f"Formulas: {a['formulas']}.")
     if "hunting" in a:
@@ -624,8 +641,9 @@ def table_to_html(df: pd.DataFrame, title: str | None = None, full_page: bool = 
 
 
 def format_table_text(df: pd.DataFrame) -> str:
-    """The table as plain text for a terminal: one block per mode."""
-    lines = []
+    """The table as plain text for a terminal: one block per mode, after a line that
+    defines the frequency shown (f_n, :data:`FREQUENCY_DEFINITIONS`)."""
+    lines = [f"f_n: {FREQUENCY_DEFINITIONS['f_n']}"]
     for name, g in df.groupby("mode", sort=False):
         first = g.iloc[0]
         if name == "hunting":
@@ -649,7 +667,7 @@ def format_table_text(df: pd.DataFrame) -> str:
         )
         origin = "" if first.origin == "eigen-analysis" else f" [{first.origin}]"
         lines.append(
-            f"{name}{origin}: {first.frequency_hz:.3f} Hz, {first.symmetry}{share}"
+            f"{name}{origin}: f_n {first.frequency_hz:.3f} Hz, {first.symmetry}{share}"
             f"{zeta} - {first.label}"
         )
         for r in g.itertuples(index=False):

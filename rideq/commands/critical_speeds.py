@@ -141,8 +141,10 @@ def _print_hunting(veh, cs, grid, modes: int) -> None:
             f"(least damping ratio {cs.scan_damping.min():.4f})"
         )
     where = f"{cs.modes.speed * 3.6:.1f} km/h"
-    print(f"least-damped modes at {where}:")
-    print(f"  {'f [Hz]':>8} {'zeta':>9}  label")
+    from ..analysis.critical import FREQUENCY_DEFINITIONS
+
+    print(f"least-damped modes at {where} (f_d: {FREQUENCY_DEFINITIONS['f_d']}):")
+    print(f"  {'f_d [Hz]':>8} {'zeta':>9}  label")
     for i in cs.modes.least_damped(modes):
         m = cs.modes
         print(f"  {m.damped_frequency[i]:8.3f} {m.damping_ratio[i]:9.4f}  {m.labels[i]}")

@@ -491,7 +491,7 @@ _CRITICAL_COLUMNS = (
     ("mode", "mode", "{}"),
     ("label", "shape (kinetic-energy share)", "{}"),
     ("symmetry", "symmetry", "{}"),
-    ("frequency_hz", "frequency [Hz]", "{:.3f}"),
+    ("frequency_hz", "f_n [Hz]", "{:.3f}"),
     ("damping_ratio", "damping ratio ζ [-]", "{:.3f}"),
     ("condition", "condition", "{}"),
     ("order", "order m", "{}"),
@@ -513,6 +513,7 @@ def _critical_section(table: pd.DataFrame | None, ds: xr.Dataset) -> str:
             f"{a['speed_range_kmh'][0]:g}–{a['speed_range_kmh'][1]:g} km/h.  Overdamped "
             "modes (real roots) do not vibrate and get no critical speed."
         ),
+        _para("f_n: " + _frequency_definitions()["f_n"] + "."),
         _para("Formulas: " + a["formulas"] + "."),
         _para("Conditions: " + "; ".join(f"{k} = {v}" for k, v in _conditions().items()) + "."),
         _para("Hunting: " + a["hunting"] + "."),
@@ -530,6 +531,12 @@ def _critical_section(table: pd.DataFrame | None, ds: xr.Dataset) -> str:
                 row.append(str(v).replace("_", " "))
         rows.append(row)
     return "".join(head) + html_table([h for _, h, _ in _CRITICAL_COLUMNS], rows, cls="wide")
+
+
+def _frequency_definitions() -> dict:
+    from ..analysis.critical import FREQUENCY_DEFINITIONS
+
+    return FREQUENCY_DEFINITIONS
 
 
 def _conditions() -> dict:
@@ -560,15 +567,16 @@ def _eigen_section(vehicle, speed: float, fmax: float = 40.0) -> str:
     n_real = int((df.kind == "real root").sum())
     return _para(
         f"Eigenvalues λ of the state matrix at {speed * 3.6:g} km/h (the worst speed), "
-        f"|λ| up to 2π·{fmax:g} Hz.  An oscillatory mode has the undamped frequency "
-        "|λ|/2π and damping ratio ζ = −Re λ/|λ|; a real root (an overdamped motion, "
+        f"|λ| up to 2π·{fmax:g} Hz.  An oscillatory mode has the frequency |λ|/2π ("
+        + _frequency_definitions()["|λ|/2π"]
+        + ") and damping ratio ζ = −Re λ/|λ|; a real root (an overdamped motion, "
         f"{n_real} here) does not vibrate: it has no frequency, only a time constant "
         "τ = −1/λ.  Dominant DOFs by kinetic-energy share."
     ) + _table(
         [
             "mode",
             "kind",
-            "frequency [Hz]",
+            "|λ|/2π [Hz]",
             "damping ratio ζ [-]",
             "time constant τ [s]",
             "Re λ [1/s]",

@@ -94,7 +94,7 @@ def test_comfort_and_critical_and_eigen_tables(rendered, default_sweep):
     for m in (2, 3, 4, 5):
         assert f"<td>{17.5 * 10.1964 / m * 3.6:.1f}</td>" in crit
     assert "bogie base maximum" in crit and "wheelbase zero" in crit
-    assert "<th>speed [km/h]</th>" in crit and "<th>frequency [Hz]</th>" in crit
+    assert "<th>speed [km/h]</th>" in crit and "<th>f_n [Hz]</th>" in crit
     assert "no lateral dynamics" in crit
     e = _section(rendered["text"], "Eigenvalues")
     assert "carbody bend1" in e and "300 km/h" in e
