@@ -23,6 +23,7 @@ from ._progress import set_quiet  # noqa: E402
 from .commands import (  # noqa: E402
     UsageError,  # noqa: E402
     calibrate,
+    compare,
     critical_speeds,
     listing,
     report,
@@ -31,7 +32,7 @@ from .commands import (  # noqa: E402
 from .commands.sweep import MAX_SPEEDS, parse_speeds  # noqa: E402, F401  (re-exported)
 
 #: the commands, one module each (rideq/commands/), in the order of ``rideq --help``
-COMMANDS = (listing, sweep, critical_speeds, report, calibrate)
+COMMANDS = (listing, sweep, critical_speeds, report, compare, calibrate)
 
 #: argparse destinations that name output files: declared to the output layer
 #: (:class:`rideq._fileio.OutputSet`), never overwritten without --force

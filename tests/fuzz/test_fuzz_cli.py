@@ -112,6 +112,7 @@ NC_OUT = pool(
 )
 HTML_OUT = pool("r.html", "missing/r.html|existing.html|sub||r.txt|meas.csv")
 TABLE_OUT = pool("t.csv|t.md|t.html", "t.txt|missing/t.csv|existing.csv||sub|noext")
+CSV_OUT = pool("t.csv", "t.txt|t.md|missing/t.csv|existing.csv||sub|noext|sweep.nc")
 SCAN_OUT = pool("s.csv", "missing/s.csv|existing.csv|sub|")
 JSON_OUT = pool("o.json", "missing/o.json|existing.csv|sub|")
 SCAN = pool(
@@ -154,6 +155,7 @@ COMMANDS = {
         "--meta": META, "--input": MEAS, "--json": JSON_OUT, "--report": HTML_OUT,
         "--band": BANDS, "--segment": SEGMENT,
     },
+    "compare": {"--out": CSV_OUT, "--report": HTML_OUT},
     "list": {},
 }  # fmt: skip
 #: options always given (values drawn from pools of small valid and invalid values)
@@ -165,12 +167,17 @@ REQUIRED = {
     "calibrate": {"--effects": EFFECTS},
 }
 #: positional arguments
-POSITIONAL = {"report": [SWEEP_NC], "comfort": [MEAS], "calibrate": [MEAS, MEAS]}
+POSITIONAL = {
+    "report": [SWEEP_NC],
+    "compare": [SWEEP_NC, SWEEP_NC],
+    "comfort": [MEAS],
+    "calibrate": [MEAS, MEAS],
+}
 #: the cheap cases (tens of milliseconds each) ...
 CHEAP_COMMANDS = ["sweep"] * 5 + ["critical-speeds"] * 3 + ["comfort"] * 3 + ["list", "nonsense"]
 #: ... and the costly ones, fuzzed separately with fewer cases: an HTML report (sweep
 #: --report, report) or a calibration takes a second or two when the inputs are valid
-COSTLY_COMMANDS = ["sweep", "report", "calibrate"]
+COSTLY_COMMANDS = ["sweep", "report", "compare", "calibrate"]
 
 
 def value(draw, choices: tuple[list[str], list[str]], odds: int = 3) -> str:
