@@ -43,7 +43,7 @@ from __future__ import annotations
 import html
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -142,6 +142,9 @@ class CarbodyMode:
         computed)
     carbody_share : kinetic-energy share of the carbody DOFs [-]
     origin : ``"eigen-analysis"`` or ``"given"`` (a frequency supplied by the user)
+    shape_x, shape : the floor displacement u(x) in ``direction`` along the carbody,
+        x [m] from its centre (+ forward) and u normalised to max |u| = 1 with its
+        largest excursion positive (empty for a given mode)
     """
 
     name: str
@@ -154,6 +157,8 @@ class CarbodyMode:
     damping_ratio: float = float("nan")
     carbody_share: float = float("nan")
     origin: str = "eigen-analysis"
+    shape_x: tuple = field(default=(), repr=False, compare=False)
+    shape: tuple = field(default=(), repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.symmetry not in _SYMMETRIES:
@@ -354,6 +359,8 @@ def carbody_modes(
                 direction=d,
                 damping_ratio=float(damped.damping_ratio[j]),
                 carbody_share=share,
+                shape_x=tuple(xs.tolist()),
+                shape=tuple((rows[d] @ phi / scale * np.sign(_peak(rows[d] @ phi))).tolist()),
             )
         )
     return out
@@ -478,6 +485,11 @@ def critical_velocity_table(
         }
     )
     return df
+
+
+def _peak(u: np.ndarray) -> float:
+    """The value of largest magnitude of u."""
+    return float(u[int(np.argmax(np.abs(u)))])
 
 
 def _mode_rows(vehicle: str, mode, p: float, w: float, orders: int, lo: float, hi: float):

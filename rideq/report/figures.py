@@ -37,6 +37,7 @@ __all__ = [
     "MIN_FONT_PT",
     "comfort_vs_speed",
     "default_psd_speeds",
+    "modes_figure",
     "psd_at_speeds",
     "psd_map",
     "psd_with_iso2631",
@@ -656,7 +657,6 @@ def _mode_lines(ax, modes, d: str, label: bool, handles: dict) -> None:
             )
 
 
-
 def psd_at_speeds(
     ds: xr.Dataset,
     speeds_kmh: Sequence[float] | None = None,
@@ -875,16 +875,24 @@ def transmissibility(
     fig, ax = _figure(figsize=(8.4, 4.8))
     kinds = sorted({k for k, _d, _h in paths})
     for kind, d, h in paths:
-        ax.loglog(f, h, color=f"C{kinds.index(kind)}", lw=1.1,
-                  ls={"z": "-", "y": "--", "x": ":"}.get(d, "-."),
-                  label=f"{kind} → {_tx(location)} {_DIRECTION_WORD.get(d, d)}")
+        ax.loglog(
+            f,
+            h,
+            color=f"C{kinds.index(kind)}",
+            lw=1.1,
+            ls={"z": "-", "y": "--", "x": ":"}.get(d, "-."),
+            label=f"{kind} → {_tx(location)} {_DIRECTION_WORD.get(d, d)}",
+        )
     for _name, fm in _carbody_mode_marks(veh, float(f[-1])):
         ax.axvline(fm, color="0.5", lw=0.6, ls=":")
     ax.set_xlabel("frequency [Hz]")
     what = "acceleration" if quantity == "acceleration" else "displacement transmissibility"
     ax.set_ylabel(f"|H| {units[quantity]}")
-    ax.set_title(f"{_tx(veh.name)}: carbody {_tx(location)} {what} per unit irregularity, "
-                 f"{speed_kmh:g} km/h (dotted: carbody modes)", fontsize=10)
+    ax.set_title(
+        f"{_tx(veh.name)}: carbody {_tx(location)} {what} per unit irregularity, "
+        f"{speed_kmh:g} km/h (dotted: carbody modes)",
+        fontsize=10,
+    )
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=9)
     fig.tight_layout()
@@ -1013,8 +1021,7 @@ def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> 
     top = float(np.nanmax(ds.n_mv.values)) * 1.15 if np.isfinite(ds.n_mv.values).any() else 1.0
     ax.set_ylim(0, top)
     _scale_bands(ax, en_edges, en_labels, top)
-    ax.legend(title="N_MV: one value per location", fontsize=8, title_fontsize=8,
-              loc="upper left")
+    ax.legend(title="N_MV: one value per location", fontsize=8, title_fontsize=8, loc="upper left")
     from .console import n_mv_label
 
     ax.set_ylabel(f"{n_mv_label(ds)}\n(EN 12299 formula, P95) [-]")
@@ -1040,12 +1047,108 @@ def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> 
     # colour = location, line style = direction, in location order
     handles, labels = axes[1].get_legend_handles_labels()
     # one column per location (its directions below each other)
-    fig.legend(handles, labels, loc="upper center", ncol=max(1, len(locs)), fontsize=8,
-               frameon=False, title="Sperling Wz and weighted r.m.s.: location, direction",
-               title_fontsize=8)
+    fig.legend(
+        handles,
+        labels,
+        loc="upper center",
+        ncol=max(1, len(locs)),
+        fontsize=8,
+        frameon=False,
+        title="Sperling Wz and weighted r.m.s.: location, direction",
+        title_fontsize=8,
+    )
     rows = -(-len(labels) // max(1, len(locs)))
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.022 * (rows + 1.5)))
     return fig
+
+
+def modes_figure(vehicle, speeds_kmh: Sequence[float], fmax: float = 20.0) -> Figure:
+    """Carbody mode shapes along the car and the damping ratio of every mode against speed.
+
+    Parameters
+    ----------
+    vehicle : a :class:`~rideq.vehicles.Vehicle` (or a name / path)
+    speeds_kmh : speeds of the damping-ratio panel [km/h] (e.g. a sweep's)
+    fmax : highest mode frequency shown [Hz]
+
+    Returns
+    -------
+    matplotlib.figure.Figure: top, the floor displacement u(x) of each carbody mode
+    (:func:`rideq.analysis.carbody_modes`: undamped f_n of the coupled model, shape
+    normalised to max |u| = 1) with the bogie pivots marked; bottom, ζ = −Re λ/|λ| of
+    every oscillatory eigenvalue λ with |λ|/2π ≤ ``fmax``, followed from speed to speed
+    (:func:`rideq.analysis.track_modes`): a branch crossing ζ = 0 is a linear
+    instability (hunting).
+    """
+    from ..analysis.critical import carbody_modes
+    from ..analysis.eigen import modes_vs_speed, track_modes
+    from ..vehicles import load_vehicle
+
+    veh = load_vehicle(vehicle)
+    kmh = np.sort(np.asarray(speeds_kmh, dtype=float))
+    if kmh.size == 0 or not np.all(np.isfinite(kmh)) or np.any(kmh <= 0):
+        raise InputError(f"modes_figure: speeds must be positive km/h, got {speeds_kmh!r}")
+    modes = carbody_modes(veh, fmax=fmax)
+    fig, (top, bottom) = _figure(2, 1, figsize=(8.6, 8.6), height_ratios=(1.2, 1.0))
+    drawn = [m for m in modes if m.shape]
+    for k, m in enumerate(drawn):  # stacked: mode k on the baseline y = k
+        top.axhline(k, color="0.8", lw=0.6)
+        top.plot(m.shape_x, k + 0.4 * np.asarray(m.shape), color=f"C{k % 10}", lw=1.6)
+        top.text(
+            m.shape_x[0],
+            k + 0.45,
+            f"{m.name}: f_n {m.frequency:.2f} Hz, "
+            f"{_DIRECTION_WORD.get(m.direction, m.direction)} — {_tx(m.label)}",
+            fontsize=MIN_FONT_PT,
+            va="bottom",
+        )
+    for x in veh.geometry().pivots:
+        top.axvline(x, color="0.5", ls=":", lw=0.8)
+    top.set_ylim(-0.6, max(len(drawn), 1) - 0.1 + 0.4)
+    top.set_yticks([])
+    top.set_xlabel("position along the carbody from its centre [m] (+ forward; dotted: pivots)")
+    top.set_ylabel("floor displacement u(x), one mode per row")
+    lam = track_modes(modes_vs_speed(veh, kmh / 3.6))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = -lam.real / np.abs(lam)
+        f = np.abs(lam) / (2 * np.pi)
+    upper = np.where(lam.imag > 0, f, np.nan)  # one of each conjugate pair
+    seen = np.isfinite(upper).any(axis=0)
+    mean_f = [np.nanmean(upper[:, j]) if seen[j] else np.inf for j in range(f.shape[1])]
+    keep = [j for j in range(lam.shape[1]) if mean_f[j] <= fmax]
+    for j in keep:
+        z = np.where(lam[:, j].imag > 0, zeta[:, j], np.nan)
+        bottom.plot(kmh, z, "-", lw=1.0, color=_frequency_colour(float(np.nanmean(f[:, j])), fmax))
+    z_all = np.where(lam[:, keep].imag > 0, zeta[:, keep], np.nan) if keep else np.zeros(1)
+    zmin, zmax = float(np.nanmin(z_all)), float(np.nanmax(z_all))
+    lo, hi = min(-0.05, 1.1 * zmin), min(1.02, 1.05 * zmax + 0.02)
+    bottom.axhspan(lo, 0, color="C3", alpha=0.08)
+    bottom.axhline(0, color="C3", lw=1.0)
+    bottom.set_ylim(lo, hi)
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import LinearSegmentedColormap, Normalize
+
+    cmap = LinearSegmentedColormap.from_list(
+        "viridis90", [_frequency_colour(x * fmax, fmax) for x in np.linspace(0, 1, 32)]
+    )
+    fig.colorbar(ScalarMappable(Normalize(0, fmax), cmap), ax=bottom, label="|λ|/2π [Hz]")
+    bottom.set_xlabel("speed [km/h]")
+    bottom.set_ylabel("damping ratio ζ = −Re λ/|λ| [-]")
+    bottom.set_title(
+        f"every oscillatory mode with |λ|/2π ≤ {fmax:g} Hz (colour: its frequency), "
+        "below the red line: unstable",
+        fontsize=9,
+    )
+    bottom.grid(True, alpha=0.25)
+    fig.tight_layout()
+    return fig
+
+
+def _frequency_colour(f: float, fmax: float):
+    """A colour for frequency f on a 0–fmax scale (viridis up to 90 %: no pale end)."""
+    from matplotlib import colormaps
+
+    return colormaps["viridis"](0.9 * min(max(f / fmax, 0.0), 1.0))
 
 
 # --------------------------------------------------------------------------- 1/3 octave

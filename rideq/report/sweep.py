@@ -54,6 +54,7 @@ SECTIONS = (
     "Carbody transmissibility",
     "Comfort indices vs speed",
     "One-third-octave r.m.s. at the worst speed",
+    "Carbody modes and damping against speed",
     "Comfort indices per speed",
     "One-third-octave bands at the worst speed",
     "Critical velocities",
@@ -545,6 +546,25 @@ def _conditions() -> dict:
     return CONDITIONS
 
 
+def _modes_html(ds: xr.Dataset, veh, embed, max_speeds: int = 40) -> str:
+    """The modes figure (carbody mode shapes, damping ratio against the sweep's speeds)."""
+    if veh is None:
+        return ""
+    kmh = np.asarray(ds.speed_kmh.values, dtype=float)
+    if kmh.size > max_speeds:
+        kmh = kmh[np.unique(np.linspace(0, kmh.size - 1, max_speeds).round().astype(int))]
+    fmax = min(20.0, float(ds.frequency.max()))
+    return embed(
+        "modes",
+        F.modes_figure(veh, kmh, fmax=fmax),
+        "Top: the floor displacement along the carbody of each carbody mode (undamped "
+        "natural frequency f_n of the coupled model, one mode per row, largest excursion "
+        f"up). Bottom: damping ratio of every oscillatory mode up to {fmax:g} Hz against "
+        "the sweep's speeds, followed from speed to speed; a branch crossing zero is a "
+        "linear instability.",
+    )
+
+
 def _eigen_section(vehicle, speed: float, fmax: float = 40.0) -> str:
     from ..analysis import modal_analysis
 
@@ -687,7 +707,7 @@ def _figure_sections(
     caption)`` draws and embeds one figure)."""
     dirs = [str(d) for d in ds.direction.values]
     none = _para("No stable speed that passed its accuracy check: nothing to show.", "warn")
-    maps = psds = iso = frf = comfort = third = comfort_tab = third_tab = none
+    maps = psds = iso = frf = comfort = third = comfort_tab = third_tab = modes = none
     if worst is not None:
         maps = ""
         for d in dirs:
@@ -752,6 +772,7 @@ def _figure_sections(
             )
         else:
             third = third_tab = _para("The sweep has no one-third-octave bands.", "warn")
+        modes = _modes_html(ds, veh, embed) or _para("No vehicle: no modes.", "warn")
         eig = _eigen_section(veh, worst["speed"])
     else:
         eig = _eigen_section(veh, float(ds.speed.values[0]))
@@ -762,6 +783,7 @@ def _figure_sections(
         "Carbody transmissibility": frf,
         "Comfort indices vs speed": comfort,
         "One-third-octave r.m.s. at the worst speed": third,
+        "Carbody modes and damping against speed": modes,
         "Comfort indices per speed": comfort_tab,
         "One-third-octave bands at the worst speed": third_tab,
         "Eigenvalues": eig,
@@ -816,7 +838,7 @@ def sweep_report(
     table, worst, warnings, results = _findings(ds, veh, trk, notes)
     from .._progress import report
 
-    n_figures = len(ds.direction) + 5
+    n_figures = len(ds.direction) + 5 + (veh is not None)  # + the modes figure
     drawn = [0]
 
     def embed(name: str, fig, caption: str) -> str:

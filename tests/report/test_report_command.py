@@ -44,7 +44,7 @@ def test_report_of_a_saved_sweep(saved, tmp_path, capsys, html_parse):
     assert f"wrote {out}" in capsys.readouterr().out
     doc = html_parse(out.read_text(encoding="utf-8"))
     assert doc.h2 == list(SECTIONS)
-    assert len(list((tmp_path / "f").glob("*.svg"))) == 6
+    assert len(list((tmp_path / "f").glob("*.svg"))) == 7  # six result figures and the modes figure
     assert not list(tmp_path.glob(".*.tmp"))
 
 

@@ -12,7 +12,8 @@ from rideq.errors import InputError
 from rideq.report.sweep import SECTIONS, sweep_report, sweep_warnings
 
 FIGURES = (
-    "psd_map_z", "psd_speeds", "psd_iso2631", "transmissibility", "comfort", "third_octave"
+    "psd_map_z", "psd_speeds", "psd_iso2631", "transmissibility", "comfort", "third_octave",
+    "modes",
 )
 
 
