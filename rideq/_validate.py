@@ -9,7 +9,11 @@ the argument (and, for a file, the file and line via ``where``):
 * a string is not a number (``mass='x'``, ``position='fast'``);
 * NaN and ±inf are refused; magnitudes outside :data:`MAGNITUDE` are refused
   where they would overflow or underflow the matrices (``magnitude=True``);
-* an integer is integral: ``1.9`` is not row 1 (``2.0`` is row 2).
+* an integer is integral: ``1.9`` is not row 1 (``2.0`` is row 2);
+* an array of numbers (:func:`real_array`: frequencies, speeds, study values)
+  holds real numbers only — no booleans, strings or complex values, which
+  numpy would otherwise turn into 1.0, parse, or cut to their real part — and
+  at most a stated number of them (checked before anything is converted).
 """
 
 from __future__ import annotations
@@ -27,9 +31,14 @@ __all__ = [
     "number",
     "integer",
     "numbers",
+    "real_array",
     "choice",
     "unique_names",
     "memory_limit",
+    "speeds",
+    "frequency_grid",
+    "MAX_LINES",
+    "MAX_SPEEDS",
 ]
 
 #: magnitudes accepted for a physical parameter where ``magnitude=True``: beyond
@@ -155,6 +164,90 @@ def numbers(
     return out
 
 
+def _size(values) -> int | None:
+    """Number of items of an array or a sequence without converting it (None if unknown)."""
+    size = getattr(values, "size", None)
+    if isinstance(size, int | np.integer):
+        return int(size)
+    try:
+        return len(values)
+    except TypeError:
+        return None
+
+
+def real_array(
+    values,
+    name: str,
+    *,
+    unit: str = "",
+    where: str = "",
+    finite: bool = True,
+    max_size: int | None = None,
+    items: str = "values",
+) -> np.ndarray:
+    """``values`` as a numpy array of real numbers (integer or float dtype, any shape).
+
+    The one check of an array the user gives (frequencies, speeds, parameter
+    values): a numeric array, or anything array-like (a list, an
+    :class:`xarray.DataArray`, a :class:`pandas.Series`, a 0-d array) whose
+    items are all numbers in the sense of :func:`is_number` — a boolean, a
+    string, a complex number or any other object is refused naming its
+    position, since numpy would silently make ``True`` 1, parse ``"2"`` or drop
+    an imaginary part.  ``finite``: NaN and ±inf are refused too.  ``max_size``:
+    more than that many ``items`` (e.g. "frequency lines") are refused before
+    anything is converted or allocated, the limit in the message.
+    """
+    if isinstance(values, str | bytes):
+        raise _fail(name, where, f"must be numbers{_unit(unit)}, got {values!r} (a string)")
+    n = _size(values)
+    if max_size is not None and n is not None and n > max_size:
+        raise _too_many(name, where, n, max_size, items)
+    if isinstance(values, np.ndarray):
+        arr = values
+    elif hasattr(values, "__array__") or hasattr(values, "dtype"):  # DataArray, Series, …
+        arr = np.asarray(values)
+    else:  # a list: its items as given (numpy would turn [True, 2] into [1, 2])
+        try:
+            arr = np.asarray(values, dtype=object)
+        except (TypeError, ValueError):
+            raise _fail(name, where, f"must be numbers{_unit(unit)}, got {values!r}") from None
+    kind = arr.dtype.kind
+    if kind == "O":
+        flat = arr.ravel()
+        for i, x in enumerate(flat):
+            if not is_number(x):
+                at = f" at position {i}" if arr.ndim else ""
+                raise _fail(name, where, f"must be numbers{_unit(unit)}, got {x!r}{at}")
+        arr = np.asarray(flat.tolist()).reshape(arr.shape) if flat.size else arr.astype(float)
+        kind = arr.dtype.kind
+    if kind not in "iuf":
+        what = {"b": "booleans", "c": "complex values", "U": "strings", "S": "strings"}
+        shown = arr.ravel()[0].item() if arr.size else arr
+        raise _fail(
+            name,
+            where,
+            f"must be numbers{_unit(unit)} (real: not {what.get(kind, arr.dtype.name)}), "
+            f"got {shown!r}" + (f" in an array of {arr.size}" if arr.ndim else ""),
+        )
+    if finite and kind == "f":
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            i = int(np.argmax(bad.ravel()))
+            raise _fail(
+                f"{name}:",
+                where,
+                f"non-finite value {arr.ravel()[i].item()!r} at position {i} (values must be "
+                "finite: NaN and inf are not finite)",
+            )
+    if max_size is not None and arr.size > max_size:  # a nested list counted by its length
+        raise _too_many(name, where, arr.size, max_size, items)
+    return arr
+
+
+def _too_many(name: str, where: str, n: int, limit: int, items: str) -> InputError:
+    return _fail(f"{name}:", where, f"{n:,} {items}; at most {limit:,} are accepted (give fewer)")
+
+
 def choice(value, name: str, options: Iterable[str], *, where: str = "") -> str:
     """``value`` if it is a string among ``options`` (compared as given)."""
     opts = list(options)
@@ -182,7 +275,11 @@ DEFAULT_SPEEDS_KMH = (100.0, 300.0, 10.0)
 DEFAULT_FMAX = 80.0
 DEFAULT_DF = 0.05
 MAX_LINES = 10_000_000
-"""Largest default grid accepted (fmax/df lines): beyond it the arrays overflow memory."""
+"""Largest frequency grid accepted (fmax/df lines, or an explicit array): beyond it
+the arrays overflow memory."""
+MAX_SPEEDS = 10_000
+"""Most speeds one sweep accepts (the command line's and the API's limit; a parameter
+study repeats the sweep per variant)."""
 
 
 def default_speeds_kmh() -> np.ndarray:
@@ -192,27 +289,34 @@ def default_speeds_kmh() -> np.ndarray:
 
 
 def speeds(
-    values, name: str = "speed_kmh", *, unit: str = "km/h", increasing: bool = True
+    values,
+    name: str = "speed_kmh",
+    *,
+    unit: str = "km/h",
+    increasing: bool = True,
+    max_count: int | None = None,
 ) -> np.ndarray:
     """Vehicle speeds as a 1-D float array in the unit given: numbers (not booleans,
-    not strings), finite, > 0, and (``increasing``) strictly increasing, no repeats.
+    not strings), finite, > 0, and (``increasing``) strictly increasing, no repeats;
+    at most ``max_count`` of them (default :data:`MAX_SPEEDS`, the command line's limit).
 
     The one speed check of rideq: the sweep, the studies, the command line and the
     analyses call it, so that every one refuses the same speeds with the same words.
-    A single number is a list of one.  [``unit``]
+    A single number (or a 0-d array) is a list of one; an :class:`xarray.DataArray`
+    or a :class:`pandas.Series` counts as its values.  [``unit``]
     """
-    if is_number(values) or isinstance(values, bool | np.bool_ | str | bytes):
-        values = [values]
+    limit = MAX_SPEEDS if max_count is None else max_count
     empty = f"{name} must be a non-empty list of numbers > 0 {unit} (a number or a 1-D sequence)"
-    items = list(values) if isinstance(values, Sequence | np.ndarray) else None
-    if not items:
+    if values is None:
+        raise InputError(f"{empty}, got None")
+    arr = real_array(values, name, finite=False, max_size=limit, items="speeds")
+    if arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.ndim != 1:
+        raise InputError(f"{empty}: give a 1-D sequence, got shape {arr.shape}")
+    if arr.size == 0:
         raise InputError(f"{empty}, got {values!r}")
-    if np.ndim(np.asarray(items, dtype=object)) != 1:
-        raise InputError(f"{empty}: give a 1-D sequence, got {values!r}")
-    for x in items:
-        if not is_number(x):
-            raise InputError(f"{name} must be numbers, got {x!r}")
-    v = np.asarray(items, dtype=float)
+    v = arr.astype(float)
     if not np.all(np.isfinite(v)) or np.any(v <= 0):
         shown = np.round(v, 3).tolist()
         raise InputError(f"{name} must be positive (> 0) and finite (got {shown} {unit})")
@@ -221,34 +325,39 @@ def speeds(
         i = int(bad[0])
         raise InputError(
             f"{name} must be strictly increasing (no repeats): item {i + 2} is "
-            f"{items[i + 1]!r} after {items[i]!r}"
+            f"{arr[i + 1].item()!r} after {arr[i].item()!r}"
         )
     return v
 
 
 def frequency_grid(
-    frequency, name: str = "frequency", *, allow_zero: bool = False, min_lines: int = 2
+    frequency,
+    name: str = "frequency",
+    *,
+    allow_zero: bool = False,
+    min_lines: int = 2,
+    max_lines: int | None = None,
 ) -> np.ndarray:
-    """A frequency grid [Hz]: 1-D, at least ``min_lines`` lines, finite, > 0 (``allow_zero``:
-    ≥ 0, for a periodogram's 0-Hz line), strictly increasing.
+    """A frequency grid [Hz]: 1-D real numbers (:func:`real_array`), at least
+    ``min_lines`` and at most ``max_lines`` lines (default :data:`MAX_LINES`, the
+    limit of the command line's grid, checked before anything is converted),
+    finite, > 0 (``allow_zero``: ≥ 0, for a periodogram's 0-Hz line), strictly
+    increasing.
 
     The one grid check of rideq.  Two lines at least: an r.m.s., a band power and a
     line's bin width are integrals over the grid, and one line has no width (the
     r.m.s. of one line would be 0 whatever its PSD).
     """
-    f = np.asarray(frequency, dtype=float) if not isinstance(frequency, str) else None
-    if f is None or f.ndim != 1:
-        shape = "a string" if f is None else f"shape {f.shape}"
-        raise InputError(f"{name}: frequencies must be a 1-D array of Hz (got {shape})")
+    limit = MAX_LINES if max_lines is None else max_lines
+    f = real_array(frequency, name, unit="Hz", max_size=limit, items="frequency lines")
+    f = f.astype(float, copy=False)
+    if f.ndim != 1:
+        raise InputError(f"{name}: frequencies must be a 1-D array of Hz (got shape {f.shape})")
     if f.size < min_lines:
         raise InputError(
             f"{name}: need at least {min_lines} frequencies (got {f.size}): an r.m.s. "
             "integrates over the grid"
         )
-    bad = ~np.isfinite(f)
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise InputError(f"{name}: frequency {name}[{i}] = {f[i]} is not finite")
     if (f[0] < 0) if allow_zero else (f[0] <= 0):
         op = ">= 0" if allow_zero else "> 0"
         raise InputError(f"{name}: frequencies must be {op} Hz ({name}[0] = {f[0]:g})")

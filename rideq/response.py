@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._validate import frequency_grid
 from .model import LinearSystem
 from .model.system import ModelError
 
@@ -53,28 +54,12 @@ _SINGULAR = (
 )
 
 
-def first_not_increasing(values: np.ndarray) -> int:
-    """Index i of the first a[i + 1] <= a[i] of a 1-D array, or -1 if strictly increasing."""
-    bad = np.diff(values) <= 0
-    return int(np.argmax(bad)) if bad.any() else -1
-
-
 def validate_frequency(frequency: Sequence[float] | np.ndarray) -> np.ndarray:
-    """Check a frequency grid: 1-D, non-empty, finite, > 0, strictly increasing. [Hz]"""
-    f = np.asarray(frequency, dtype=float)
-    if f.ndim != 1 or f.size == 0:
-        raise ValueError("frequency grid is empty (give at least one frequency in Hz)")
-    if not np.all(np.isfinite(f)):
-        raise ValueError("frequency grid contains non-finite values")
-    if np.any(f <= 0):
-        raise ValueError(f"frequencies must be > 0 Hz (smallest is {f.min():g} Hz)")
-    i = first_not_increasing(f)
-    if i >= 0:
-        raise ValueError(
-            f"frequency grid must be strictly increasing (f[{i}] = {f[i]:g} Hz, "
-            f"f[{i + 1}] = {f[i + 1]:g} Hz)"
-        )
-    return f
+    """Check a frequency grid: 1-D real numbers (no booleans, strings or complex values),
+    at least one and at most :data:`rideq._validate.MAX_LINES` lines, finite, > 0,
+    strictly increasing [Hz] — :func:`rideq._validate.frequency_grid`, the one grid
+    check (an :class:`~rideq.errors.InputError`, a ValueError, naming ``frequency``)."""
+    return frequency_grid(frequency, "frequency", min_lines=1)
 
 
 def channel_response(

@@ -85,7 +85,6 @@ LONG_FUNCTIONS = {
     "measure/synthetic.py:synthetic_measurement",
     "measure/io.py:read_time_series",
     "analysis/optimise.py:optimise",
-    "analysis/study.py:parameter_study",
     "report/calibration.py:calibration_report",
 }
 

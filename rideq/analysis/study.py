@@ -46,7 +46,7 @@ import xarray as xr
 
 from .. import __version__
 from .._progress import report
-from .._validate import default_speeds_kmh, speeds
+from .._validate import default_speeds_kmh, frequency_grid, real_array, speeds
 from ..errors import InputError
 from ..schema import STUDY, index_speed_kmh
 from ..schema import attrs as schema_attrs
@@ -96,11 +96,9 @@ class _Design:
 
 
 def _numeric_column(name: str, raw: Any, what: str) -> np.ndarray:
-    """Validate the values of one parameter: 1-D, non-empty, real, finite."""
-    try:
-        arr = np.asarray(raw)
-    except (TypeError, ValueError):
-        raise InputError(f"parameter {name!r}: {what} must be numbers, got {raw!r}") from None
+    """Validate the values of one parameter: 1-D, non-empty, real numbers (no booleans,
+    strings or complex values: :func:`rideq._validate.real_array`), finite."""
+    arr = real_array(raw, f"parameter {name!r}")
     if arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != 1:
@@ -110,17 +108,6 @@ def _numeric_column(name: str, raw: Any, what: str) -> np.ndarray:
         )
     if arr.size == 0:
         raise InputError(f"parameter {name!r}: empty list of values")
-    if arr.dtype == bool or not (
-        np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)
-    ):
-        raise InputError(f"parameter {name!r}: {what} must be real numbers, got {raw!r}")
-    bad = ~np.isfinite(arr.astype(float))
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise InputError(
-            f"parameter {name!r}: non-finite value {float(arr[i])!r} at position {i} "
-            "(values must be finite numbers)"
-        )
     return arr
 
 
@@ -794,6 +781,76 @@ def _run_chunks(plan, design, chunk_size, client, target, attrs, progress):
     return ds, tally
 
 
+@dataclass(frozen=True)
+class _Inputs:
+    """The validated arguments of a study (:func:`_inputs`)."""
+
+    vehicle: Vehicle
+    track: TrackSpectrum
+    design: _Design
+    moving_points: bool
+    target: tuple[Path, str] | None
+    speed_kmh: np.ndarray
+    frequency: np.ndarray | None
+
+
+def _inputs(vehicle, track, parameters, speed_kmh, frequency, locations, store, chunk_size):
+    """Every argument checked before any sweep: the cheap checks (speeds, grid, chunk
+    size, store name) first, then the design and each variant (:func:`_check_variants`)."""
+    veh = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
+    trk = track if isinstance(track, TrackSpectrum) else load_track(track)
+    kmh = default_speeds_kmh() if speed_kmh is None else speeds(speed_kmh, "speeds")
+    f = None if frequency is None else frequency_grid(frequency)
+    if chunk_size is not None and (
+        isinstance(chunk_size, bool)
+        or not isinstance(chunk_size, int | np.integer)
+        or chunk_size < 1
+    ):
+        raise InputError(f"chunk_size must be a whole number of variants >= 1, got {chunk_size!r}")
+    target = _store_format(store) if store is not None else None
+    design = _design(parameters, veh)
+    clash = set(design.names) & {"speed", "speed_kmh", "location", "direction", _FREQUENCY_DIM}
+    if clash:
+        raise InputError(f"parameter names {sorted(clash)} clash with the sweep's dimensions")
+    moving = _check_variants(veh, design, locations)
+    return _Inputs(veh, trk, design, moving, target, kmh, f)
+
+
+def _plan(run: _Inputs, probe: xr.Dataset, names, locations) -> _Plan:
+    """What every chunk needs, with the location coordinates that move with the
+    parameters (``lb``, ``L``, …) marked per variant."""
+    return _Plan(
+        vehicle=run.vehicle,
+        track=run.track,
+        speed_kmh=run.speed_kmh,
+        frequency=run.frequency,
+        locations=locations,
+        names=tuple(names),
+        parameters=run.design.names,
+        per_variant=tuple(
+            c
+            for c, v in probe.coords.items()
+            if run.moving_points and v.dims == ("location",) and c != "location"
+        ),
+    )
+
+
+def _finish(ds: xr.Dataset, tally: _UnstableTally, run: _Inputs) -> xr.Dataset:
+    """The study as returned: one warning counting the unstable variants, a grid's
+    variants reshaped to its dimensions (in memory), ``speed_kmh`` indexed."""
+    design = run.design
+    if tally.unstable:
+        warnings.warn(
+            f"{run.vehicle.name}: {tally.unstable} of {design.size} variants are linearly "
+            "unstable (hunting) at some of the speeds; those speeds are NaN with stable=False",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    if run.target is None and design.levels:
+        ds = _as_grid(ds, design.names, design.shape)
+    return index_speed_kmh(ds)
+
+
 def parameter_study(
     vehicle: Vehicle | str | os.PathLike[str],
     track: TrackSpectrum | str | os.PathLike[str],
@@ -813,93 +870,70 @@ def parameter_study(
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path-like
-        The base vehicle (or a shipped name / path for :func:`rideq.load_vehicle`);
-        variant i is ``vehicle.with_changes(**row_i)``.
-    track : TrackSpectrum, str or path-like
-        Track spectrum (or a shipped name / path for :func:`rideq.load_track`).
+    vehicle, track : Vehicle / TrackSpectrum, or a shipped name or path for
+        :func:`rideq.load_vehicle` / :func:`rideq.load_track`; variant i is
+        ``vehicle.with_changes(**row_i)``.
     parameters : dict, pandas.DataFrame or list of dict
-        Either a **grid**, a dict parameter name → values in the parameter's SI
-        unit (``{"cp": [20e3, 40e3], "cs": [20e3, 45e3, 80e3]}`` [N s/m]): every
-        combination is evaluated and each parameter becomes a dimension, in
-        the dict's order; or a **table of variants**, a DataFrame with one
-        column per parameter or a list of dicts with the same keys: one
-        ``variant`` dimension with the parameter values as coordinates.  Values
-        are finite real numbers; a list-valued parameter (``mode_frequencies``)
-        takes one number, meaning a one-element list.
-    speed_kmh : array_like of float, optional
-        Speeds [km/h] (default 100:300:10, as :func:`rideq.sweep`).
-    frequency : array_like of float, optional
-        Increasing frequency grid [Hz] (default 0.05:0.05:80).
-    locations : mapping or sequence, optional
-        Carbody floor points, as for :func:`rideq.sweep`.
-    keep_psd : bool, default False
-        Keep the variables with a ``frequency`` dimension (``psd``
-        [m2 s-4 Hz-1]) too.  Without it only the variables without a frequency
-        dimension are kept.
-    variables : sequence of str, optional
-        Keep only these sweep variables (default: every variable without a
-        frequency dimension, plus the spectra if ``keep_psd``).
-    client : dask.distributed.Client, "local" or str, optional
-        None evaluates in this process (no dask needed).  A
-        :class:`dask.distributed.Client` runs one task per chunk on its
-        cluster; ``"local"`` starts (and afterwards closes) a
-        :class:`~dask.distributed.LocalCluster` with one single-threaded worker
-        process per core; any other string is a scheduler address
-        (``"tcp://host:8786"``).  The numbers are the same in every case.
-    chunk_size : int, optional
-        Variants per task and per write (default: about four chunks per worker
-        thread, at most 64 variants).  It bounds the memory: at most one chunk
-        (in process) or two chunks per worker thread (on a cluster) are held
-        before they are written.
-    store : str or path-like, optional
-        Stream the results to this netCDF file (``.nc``) or zarr store
-        (``.zarr``, needs zarr) chunk by chunk instead of holding them in
-        memory.  The store is written under a temporary name and renamed when
-        complete, replacing an existing one; on error nothing is left behind.
-    progress : callable, optional
-        ``progress(done, total)`` after each chunk is stored, in variants.
+        A **grid**, parameter name → values in its SI unit (``{"cp": [20e3,
+        40e3], "cs": [20e3, 45e3, 80e3]}`` [N s/m]): every combination, each
+        parameter a dimension in the dict's order; or a **table of variants**, a
+        DataFrame (one column per parameter) or a list of dicts with the same
+        keys: one ``variant`` dimension, the values as coordinates along it.
+        Values are finite real numbers (no booleans or strings); a list-valued
+        parameter (``mode_frequencies``) takes one number, a one-element list.
+    speed_kmh : speeds [km/h] (default 100:300:10, as :func:`rideq.sweep`)
+    frequency : increasing frequency grid [Hz] (default 0.05:0.05:80)
+    locations : carbody floor points, as for :func:`rideq.sweep`
+    keep_psd : also keep the variables with a ``frequency`` dimension (``psd``
+        [m2 s-4 Hz-1]); by default only those without one are kept
+    variables : keep only these sweep variables (default: all without a
+        frequency dimension, plus the spectra if ``keep_psd``)
+    client : None (in this process, no dask needed), a dask.distributed.Client (one
+        task per chunk on its cluster), ``"local"`` (a LocalCluster started and
+        closed, one single-threaded worker process per core) or a scheduler
+        address (``"tcp://host:8786"``); the numbers are the same in every case
+    chunk_size : variants per task and per write (default about four chunks per
+        worker thread, at most 64); it bounds the memory: one chunk (in process)
+        or two per worker thread (on a cluster) are held before being written
+    store : stream the results chunk by chunk to this netCDF file (``.nc``) or
+        zarr store (``.zarr``, needs zarr), written under a temporary name and
+        renamed when complete (replacing an existing one; nothing left on error)
+    progress : ``progress(done, total)`` after each chunk is stored, in variants
 
     Returns
     -------
     xarray.Dataset
         For a grid, every kept variable gets the parameter dimensions in front
         of its sweep dimensions, e.g. ``rms (cp, cs, speed, location,
-        direction)`` [m s-2], ``stable (cp, cs, speed)``; each parameter is a
-        coordinate with its ``units`` and ``long_name``.  For a table of
-        variants the leading dimension is ``variant`` (coordinate 0 … n-1) and
-        the parameters are coordinates along it.  The sweep's coordinates
-        (``speed`` [m s-1], ``speed_kmh``, ``location``, ``direction``,
-        ``frequency`` [Hz]) and the variables' attributes are kept; when the
-        output points move with the parameters (``lb`` moves ``front`` and
-        ``rear``) the location coordinates (``location_x`` [m], …) get the
-        parameter dimensions too.  Attributes
-        ``study_layout`` (``"grid"``/``"variants"``), ``study_parameters``,
-        ``study_variants`` and, for a grid, ``study_grid_shape`` describe the
-        design.  With
-        ``store`` the Dataset is the opened store (read lazily, see
+        direction)`` [m s-2], ``stable (cp, cs, speed)``, each parameter a
+        coordinate with its ``units`` and ``long_name``; for a table of variants
+        the leading dimension is ``variant`` (0 … n-1), the parameters
+        coordinates along it.  The sweep's coordinates and attributes are kept;
+        location coordinates (``location_x`` [m], …) get the parameter
+        dimensions when the points move with them (``lb`` moves ``front`` and
+        ``rear``).  Attributes ``study_layout`` (``"grid"``/``"variants"``),
+        ``study_parameters``, ``study_variants`` and, for a grid,
+        ``study_grid_shape``.  With ``store``: the opened store (lazy, see
         :func:`open_study`).
 
     Raises
     ------
     InputError
-        Unknown parameter names (listing the vehicle's parameters), empty
-        value lists, non-finite or out-of-range values (naming the variant),
-        unknown ``variables``, a bad ``store`` name, or any input
-        :func:`rideq.sweep` rejects — all before any variant is evaluated.
+        Unknown parameter names (listing the vehicle's), empty, non-numeric or
+        non-finite values, out-of-range values (naming the variant), unknown
+        ``variables``, a bad ``store`` name, or any input :func:`rideq.sweep`
+        refuses — all before any variant is evaluated.
     ImportError
-        ``client`` or a zarr ``store`` is requested without dask / zarr
-        installed.
+        ``client`` or a zarr ``store`` without dask / zarr installed.
 
     Notes
     -----
-    Each variant is one :func:`rideq.sweep`; the numbers are those of separate
-    sweeps of ``vehicle.with_changes(**row)``, bit for bit, whichever way the
-    chunks are run.  Speeds where a variant is unstable carry ``stable =
-    False`` and NaN, as in the sweep.  The frequency coordinate is kept even
-    without PSDs: it is the grid the r.m.s. values integrate over.  Instead of
-    the sweep's warning for every unstable variant, one RuntimeWarning counts
-    the variants that are unstable at some speed.
+    Each variant is one :func:`rideq.sweep`: the numbers are those of separate
+    sweeps of ``vehicle.with_changes(**row)``, bit for bit, however the chunks
+    run.  Unstable speeds carry ``stable = False`` and NaN, as in the sweep;
+    one RuntimeWarning counts the variants unstable at some speed.  The
+    frequency coordinate is kept without PSDs: the r.m.s. values integrate
+    over it.
 
     Examples
     --------
@@ -909,48 +943,10 @@ def parameter_study(
     >>> ds.rms.sel(location="centre", direction="z")                  # doctest: +SKIP
     """
     t0 = time.strftime("%Y-%m-%dT%H:%M:%S")
-    veh = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
-    trk = track if isinstance(track, TrackSpectrum) else load_track(track)
-    design = _design(parameters, veh)
-    moving_points = _check_variants(veh, design, locations)
-    target = _store_format(store) if store is not None else None
-    if chunk_size is not None and (
-        isinstance(chunk_size, bool)
-        or not isinstance(chunk_size, int | np.integer)
-        or chunk_size < 1
-    ):
-        raise InputError(f"chunk_size must be a whole number of variants >= 1, got {chunk_size!r}")
-    kmh = default_speeds_kmh() if speed_kmh is None else speeds(speed_kmh, "speeds")
-    clash = set(design.names) & {"speed", "speed_kmh", "location", "direction", _FREQUENCY_DIM}
-    if clash:
-        raise InputError(f"parameter names {sorted(clash)} clash with the sweep's dimensions")
-
-    probe, names = _probe(veh, trk, design, kmh, frequency, locations, variables, keep_psd)
+    run = _inputs(vehicle, track, parameters, speed_kmh, frequency, locations, store, chunk_size)
+    veh, trk, design, kmh = run.vehicle, run.track, run.design, run.speed_kmh
+    probe, names = _probe(veh, trk, design, kmh, run.frequency, locations, variables, keep_psd)
     attrs = _study_attrs(probe, veh, trk, design, t0)
-    plan = _Plan(
-        vehicle=veh,
-        track=trk,
-        speed_kmh=kmh,
-        frequency=None if frequency is None else np.asarray(frequency, dtype=float),
-        locations=locations,
-        names=tuple(names),
-        parameters=design.names,
-        # positions of the output points, when they move with the parameters (lb, L, …)
-        per_variant=tuple(
-            c
-            for c, v in probe.coords.items()
-            if moving_points and v.dims == ("location",) and c != "location"
-        ),
-    )
-
-    ds, tally = _run_chunks(plan, design, chunk_size, client, target, attrs, progress)
-    if tally.unstable:
-        warnings.warn(
-            f"{veh.name}: {tally.unstable} of {design.size} variants are linearly unstable "
-            "(hunting) at some of the speeds; those speeds are NaN with stable=False",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-    if target is None and design.levels:
-        ds = _as_grid(ds, design.names, design.shape)
-    return index_speed_kmh(ds)
+    plan = _plan(run, probe, names, locations)
+    ds, tally = _run_chunks(plan, design, chunk_size, client, run.target, attrs, progress)
+    return _finish(ds, tally, run)

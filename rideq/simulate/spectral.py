@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import signal, stats
 from scipy.integrate import trapezoid
 
+from rideq import _validate as V
 from rideq.errors import InputError
 
 __all__ = ["WelchEstimate", "welch", "equivalent_dof", "welch_psd", "band_rms", "psd_rms"]
@@ -102,10 +103,11 @@ def welch(
     ----------
     x : samples (mean removed per segment) [unit]
     fs : sample rate [Hz]
-    segment_s : segment length [s] (resolution 1/segment_s Hz)
-    overlap : fraction of overlap between segments [-]
+    segment_s : segment length [s] (resolution 1/segment_s Hz): a finite number > 0
+        (not a boolean or a string: :func:`rideq._validate.number`)
+    overlap : fraction of overlap between segments, in [0, 1) [-]
     window : scipy window name
-    nperseg : segment length [samples], instead of ``segment_s``
+    nperseg : segment length [samples], a whole number, instead of ``segment_s``
 
     Notes
     -----
@@ -118,16 +120,25 @@ def welch(
     x = np.asarray(x, dtype=float)
     if x.ndim != 1:
         raise InputError("the record must be a 1-D series")
-    if not (np.isfinite(fs) and fs > 0):
-        raise InputError(f"sample rate must be positive, got {fs!r} Hz")
-    nper = int(round(segment_s * fs)) if nperseg is None else int(nperseg)
+    fs = V.number(fs, "sample rate fs", kind="positive", unit="Hz")
+    if nperseg is None:
+        segment_s = V.number(segment_s, "segment_s", kind="positive", unit="s")
+        if segment_s * fs > x.size:  # (before rounding: also a product beyond any int)
+            raise InputError(
+                f"record of {x.size / fs:.1f} s is shorter than one {segment_s:g}-s segment"
+            )
+        nper = int(round(segment_s * fs))
+    else:
+        nper = V.integer(nperseg, "nperseg")
+        segment_s = nper / fs
     if nper < 16:
-        raise InputError(f"segment of {segment_s} s at {fs} Hz is too short (< 16 samples)")
+        raise InputError(f"segment of {segment_s:g} s at {fs:g} Hz is too short (< 16 samples)")
     if x.size < nper:
         raise InputError(
             f"record of {x.size / fs:.1f} s is shorter than one {segment_s:g}-s segment"
         )
-    if not 0 <= overlap < 1:
+    overlap = V.number(overlap, "overlap", minimum=0.0)
+    if not overlap < 1:
         raise InputError(f"overlap must be in [0, 1), got {overlap!r}")
     nover = int(round(overlap * nper))
     f, p = signal.welch(

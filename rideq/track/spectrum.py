@@ -242,18 +242,15 @@ class WheelPolygon:
 
 
 def _check_limits(lambda_min: Any, lambda_max: Any) -> tuple[float, float]:
-    try:
-        lo, hi = float(lambda_min), float(lambda_max)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"wavelength limits must be numbers in m, got {lambda_min!r}, {lambda_max!r}"
-        ) from None
-    if (
-        not (math.isfinite(lo) and math.isfinite(hi))
-        or lo <= 0.0
-        or hi <= lo
-        or not math.isfinite(_TWO_PI / lo)  # a subnormal lambda_min: infinite wavenumber
-    ):
+    """The wavelength band (λ_min, λ_max) [m]: numbers (not booleans or strings, the
+    shared :func:`rideq._validate.number`), finite, 0 < λ_min < λ_max, and λ_min
+    within :data:`rideq._validate.MAGNITUDE` (a subnormal λ_min has an infinite
+    wavenumber 2π/λ_min)."""
+    from rideq._validate import number
+
+    lo = number(lambda_min, "lambda_min", kind="positive", unit="m", magnitude=True)
+    hi = number(lambda_max, "lambda_max (> lambda_min)", kind="positive", unit="m")
+    if hi <= lo:
         raise InputError(
             "wavelength limits must satisfy 0 < lambda_min < lambda_max (finite, in m), "
             f"got lambda_min={lambda_min!r}, lambda_max={lambda_max!r}"

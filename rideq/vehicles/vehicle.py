@@ -223,10 +223,24 @@ class Vehicle:
         positions (x, (x, y) or (x, y, z) in metres; named ``"x=+3.00m"`` etc.);
         a mapping gives names directly.  x is along the carbody from its centre
         (+ forward), y the lateral offset (+ left), z the height above the carbody
-        centre of gravity (default: the family's floor height).
+        centre of gravity (default: the family's floor height).  An empty
+        sequence or mapping is refused: a result without output points is empty.
         """
         if locations is None:
             return {k: self._point(k, v) for k, v in self.locations.items()}
+        if isinstance(locations, np.ndarray):  # positions as an array: a list of them
+            locations = locations.tolist() if locations.ndim else [locations.item()]
+        if isinstance(locations, str | bytes) or not isinstance(locations, Mapping | Sequence):
+            raise InputError(
+                f"locations must be a list of names and positions [m] or a mapping name -> "
+                f"position, got {locations!r}"
+            )
+        if len(locations) == 0:
+            raise InputError(
+                f"locations is empty ({locations!r}): give at least one carbody point (a "
+                f"name among {sorted(self.locations)} or a position x [m]), or None for the "
+                "vehicle's own"
+            )
         if isinstance(locations, Mapping):
             return {str(k): self._point(str(k), v) for k, v in locations.items()}
         names, given, points = [], [], []
@@ -394,14 +408,21 @@ class Vehicle:
         veh = vehicle_from_dict(doc)
         groups = {k: g for k, g in veh.groups.items() if g != _UNGROUPED}
         sources = {g: s for g, s in veh.sources.items() if g in groups_in_doc - {_UNGROUPED}}
-        return replace(
+        n = len(veh.attachments)  # (equipment of a vehicle-file layout come first)
+        labels = [f"vehicle definition: attachment {i}" for i in range(1, n + len(attachments) + 1)]
+        decoded = tuple(
+            decode_attachment(a, w) for a, w in zip(attachments, labels[n:], strict=True)
+        )
+        veh = replace(
             veh,
             groups=groups,
             sources={"vehicle": veh.sources.get("vehicle", ""), **sources},
-            attachments=veh.attachments + tuple(decode_attachment(a) for a in attachments),
+            attachments=veh.attachments + decoded,
             changes=dict(changes),
             path=Path(origin) if origin else None,
         )
+        _check_attachments(veh, labels)  # names, points and apply, at load time
+        return veh
 
 
 #: table of Vehicle.to_dict() holding parameters that no file group gave
@@ -446,26 +467,144 @@ def encode_attachment(obj) -> dict:
     return out
 
 
-def decode_attachment(doc) -> Attachment:
-    """Inverse of :func:`encode_attachment` (lists back to tuples)."""
+#: number fields of the attachments, by field name: (kind, unit) for the shared
+#: validator; any other number field is any finite number
+_ATTACHMENT_NUMBERS = {
+    "mass": ("positive", "kg"),
+    "frequency": ("positive", "Hz"),
+    "length": ("positive", "m"),
+    "stiffness": ("positive", "N/m"),
+    "damping": ("nonnegative", ""),
+    "alpha": ("nonnegative", ""),
+    "conicity": ("nonnegative", ""),
+    "stiffness_scale": ("nonnegative", ""),
+    "damping_scale": ("nonnegative", ""),
+    "x": ("any", "m"),
+    "y": ("any", "m"),
+    "z": ("any", "m"),
+}
+#: per attachment type: a number field whose kind differs from the table above, and
+#: text fields that take one of a few words
+_ATTACHMENT_OVERRIDES = {("Seat", "mass"): ("nonnegative", "kg")}
+_ATTACHMENT_CHOICES = {("ExtraMode", "shape"): ("symmetric", "antisymmetric")}
+
+
+def _stored_fields(cls) -> dict:
+    """The fields :func:`encode_attachment` stores: name → (annotation text, required)."""
+    import dataclasses
+
+    out = {}
+    for f in dataclasses.fields(cls):
+        if f.init and f.compare:
+            t = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+            required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+            out[f.name] = (t.replace(" ", ""), required)
+    return out
+
+
+def _attachment_field(kind: str, key: str, value, annotation: str, ctx: str):
+    """One stored field of an attachment of type ``kind``, checked by its annotation."""
+    if annotation.endswith("|None"):
+        return None if value is None else _attachment_field(kind, key, value, annotation[:-5], ctx)
+    if annotation == "float":
+        k, unit = _ATTACHMENT_OVERRIDES.get((kind, key), _ATTACHMENT_NUMBERS.get(key, ("any", "")))
+        return V.number(value, key, kind=k, unit=unit, where=ctx, magnitude=True)
+    if annotation == "int":
+        return V.integer(value, key, where=ctx)
+    if annotation == "str":
+        if (kind, key) in _ATTACHMENT_CHOICES:
+            return V.choice(value, key, _ATTACHMENT_CHOICES[kind, key], where=ctx)
+        if not isinstance(value, str) or not value.strip():
+            raise InputError(f"{ctx}: {key} must be a non-empty string, got {value!r}")
+        return value
+    if key == "places":  # Passengers: (label, x, y, z, mass) per place
+        if not isinstance(value, list | tuple) or not value:
+            raise InputError(f"{ctx}: places must be a non-empty list of [label, x, y, z, mass]")
+        out = []
+        for j, place in enumerate(value, start=1):
+            where = f"{ctx}, place {j}"
+            if not isinstance(place, list | tuple) or len(place) != 5:
+                raise InputError(f"{where}: must be [label, x, y, z, mass], got {place!r}")
+            label = _attachment_field(kind, "label", place[0], "str", where)
+            xyz = [
+                V.number(v, c, unit="m", where=where)
+                for c, v in zip("xyz", place[1:4], strict=True)
+            ]
+            mass = V.number(place[4], "mass", kind="positive", unit="kg", where=where,
+                            magnitude=True)  # fmt: skip
+            out.append((label, *xyz, mass))
+        return tuple(out)
+    types = _attachment_types()
+    if annotation in types:  # a nested attachment (a Passengers' Seat)
+        inner = decode_attachment(value, f"{ctx}, {key}")
+        if not isinstance(inner, types[annotation]):
+            raise InputError(f"{ctx}: {key} must be a {annotation}, got {type(inner).__name__}")
+        return inner
+    return value
+
+
+def decode_attachment(doc, where: str = "stored attachment") -> Attachment:
+    """Inverse of :func:`encode_attachment`, validated: a known type, its stored fields
+    only, every required one given, numbers finite (positive where physical: masses,
+    frequencies, stiffnesses, lengths; damping and scale factors ≥ 0), text fields
+    non-empty strings — an :class:`InputError` naming ``where``, the attachment and the
+    field otherwise."""
     types = _attachment_types()
     if not isinstance(doc, Mapping) or doc.get("type") not in types:
+        shown = doc.get("type") if isinstance(doc, Mapping) else doc
         raise InputError(
-            f"stored attachment {doc!r}: unknown type; known: {', '.join(sorted(types))}"
+            f"{where}: {shown!r} is not a known attachment type; known: {', '.join(sorted(types))}"
         )
-
-    def back(v):
-        if isinstance(v, Mapping) and "type" in v:
-            return decode_attachment(v)
-        if isinstance(v, list):
-            return tuple(back(x) for x in v)
-        return v
-
-    kw = {k: back(v) for k, v in doc.items() if k != "type"}
+    kind = doc["type"]
+    name = doc.get("name")
+    ctx = f"{where} ({kind}" + (f" {name!r})" if isinstance(name, str) else ")")
+    fields = _stored_fields(types[kind])
+    unknown = sorted(str(k) for k in doc if k != "type" and k not in fields)
+    if unknown:
+        raise InputError(f"{ctx}: unknown field {unknown[0]!r}; fields: {', '.join(fields)}")
+    missing = [k for k, (_, required) in fields.items() if required and k not in doc]
+    if missing:
+        raise InputError(f"{ctx}: missing field {missing[0]!r}")
+    kw = {
+        k: _attachment_field(kind, k, v, fields[k][0], ctx) for k, v in doc.items() if k != "type"
+    }
     try:
-        return types[doc["type"]](**kw)
-    except TypeError as exc:
-        raise InputError(f"stored attachment {doc['type']}: {exc}") from None
+        return types[kind](**kw)
+    except (InputError, TypeError, ValueError) as exc:
+        raise InputError(f"{ctx}: {exc}") from None
+
+
+def _check_attachments(veh: Vehicle, labels: Sequence[str]) -> None:
+    """Each attachment of ``veh`` applied in turn to the vehicle's model, at load time:
+    names of its own (not a body of the vehicle nor of an earlier attachment), mount
+    and passenger points on the carbody, and whatever its ``apply`` refuses (a mode
+    or an element role the vehicle lacks), as an InputError naming ``labels[i]``."""
+    from ..model.system import ModelError
+
+    model = veh.family.build(veh.params)
+    owner = {b: "a body of the vehicle" for b in model.bodies}
+    length = _length(veh.family, veh.params)
+    for i, (a, label) in enumerate(zip(veh.attachments, labels, strict=True), start=1):
+        name = getattr(a, "name", None)
+        ctx = f"{label} ({type(a).__name__} {name!r})"
+        if not isinstance(a, Attachment):
+            raise InputError(f"{ctx}: not an attachment (a Seat goes inside a Passengers)")
+        if name in owner:
+            raise InputError(
+                f"{ctx}: duplicate body name {name!r}, taken by {owner[name]}: give it a name "
+                "of its own"
+            )
+        points = [(a.x, a.y, a.z)] if isinstance(a, SuspendedMass) else []
+        points += [p[1:4] for p in a.places] if isinstance(a, Passengers) else []
+        for x, y, z in points:
+            _within_carbody(f"{ctx}: point", x, y, z, length)
+        before = set(model.bodies)
+        try:
+            a.apply(model, veh.family.carbody)
+        except (InputError, ModelError, ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"{ctx}: {exc}") from None
+        for body in set(model.bodies) - before:
+            owner[body] = f"attachment {i} ({name!r})"
 
 
 def _location_digits(positions) -> int:
@@ -603,7 +742,7 @@ def vehicle_from_dict(doc: dict, path: Path | None = None, name: str | None = No
         if len(vals) > 3:
             raise InputError(f"{ctx}: location {k!r} must be x or [x, y, z] in metres")
         locs[str(k)] = vals[0] if not isinstance(v, list) else tuple(vals)
-    return Vehicle(
+    veh = Vehicle(
         name=str(doc.get("name", name or (path.stem if path else "vehicle"))),
         title=str(doc.get("title", "")),
         family=family,
@@ -616,6 +755,9 @@ def vehicle_from_dict(doc: dict, path: Path | None = None, name: str | None = No
         seating=_seating(doc.get("seating"), path, where),
         attachments=_equipment(doc.get("equipment"), path, where, _length(family, params)),
     )
+    _check_attachments(veh, [f"{where}, [[equipment]] #{i + 1}"
+                             for i in range(len(veh.attachments))])  # fmt: skip
+    return veh
 
 
 def _seating(table, path, where) -> SeatingPlan | None:

@@ -211,8 +211,8 @@ def test_unstable_variants_are_summarised_in_one_warning(veh, trk, monkeypatch):
         ({"cs": [np.inf]}, r"non-finite value inf"),
         ({"cs": [1e4, 1e4]}, r"repeated grid values"),
         ({"cs": [[1e4, 2e4]]}, r"flat list of numbers"),
-        ({"cs": ["soft"]}, r"must be real numbers"),
-        ({"cs": [True]}, r"must be real numbers"),
+        ({"cs": ["soft"]}, r"must be numbers"),
+        ({"cs": [True]}, r"must be numbers"),
         ({"cs": [2e4, -5.0]}, r"variant 1 \(cs=-5.0\): parameter 'cs'.*>= 0"),
         ({"lw": [1.0, 9.0]}, r"variant 1 \(lw=9.0\).*lw .*smaller than lb"),
         (pd.DataFrame({"cs": []}), r"empty table of variants"),
@@ -270,10 +270,10 @@ def test_sweep_input_errors_surface_from_the_probe(veh, trk, monkeypatch):
     calls = _count_sweeps(monkeypatch)
     with pytest.raises(InputError, match="strictly increasing"):
         parameter_study(veh, trk, {"cs": CS}, SPEEDS, [1.0, 0.5])
-    assert len(calls) == 1  # only the one-speed probe ran
+    assert calls == []  # the grid is checked before any sweep, the probe's too (issue 23)
     with pytest.raises(InputError, match=r"variant 0 \(cs=20000.0\): unknown location 'roof'"):
         parameter_study(veh, trk, {"cs": CS}, SPEEDS, FREQ, locations=["roof"])
-    assert len(calls) == 1  # locations are checked on every variant, before the probe
+    assert calls == []  # locations are checked on every variant, before the probe
 
 
 # ------------------------------------------------------------------------------ streaming
