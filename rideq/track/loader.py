@@ -743,6 +743,17 @@ def _user_paths(main: Path, folder: Path, origin: Path) -> Callable[[str], str]:
     return user
 
 
+def _write_stored(path: Path, text: str, what: str) -> None:
+    """Write a stored file into the temporary folder; a name that cannot be written
+    there is an InputError naming the stored ``what``, never the temporary path."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    except (OSError, ValueError) as exc:  # too long, a folder, a NUL byte, …
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+        raise InputError(f"stored track definition: {what} cannot be used ({reason})") from None
+
+
 def track_from_definition(doc) -> TrackSpectrum:
     """Rebuild a track from :func:`track_definition` output.
 
@@ -769,25 +780,22 @@ def track_from_definition(doc) -> TrackSpectrum:
     depth = max([Path(n).parts.count("..") for n in tables] + [0])
     with tempfile.TemporaryDirectory(prefix="rideq-track-") as tmp:
         folder = Path(tmp).joinpath(*(["d"] * depth))
-        folder.mkdir(parents=True, exist_ok=True)
         main = folder / Path(doc["file"]).name
-        main.write_text(doc["text"], encoding="utf-8")
+        _write_stored(main, doc["text"], f"file name {doc['file']!r}")
         for name, text in tables.items():
             target = (folder / name).resolve()
             if not str(target).startswith(str(Path(tmp).resolve())):
                 raise InputError(f"stored track definition: table name {name!r} leaves its folder")
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_text(str(text), encoding="utf-8")
-        try:
-            trk = _load_csv_track(main) if main.suffix.lower() == ".csv" else _load_toml(main)
-        except InputError as exc:
-            raise InputError(
-                f"stored track definition of {doc['name']!r}: "
-                + str(exc).replace(str(main), doc["file"])
-            ) from None
+            _write_stored(target, str(text), f"table name {name!r}")
         origin = doc.get("origin") if isinstance(doc.get("origin"), str) else doc["file"]
         user = _user_paths(main, folder, Path(origin))
-    factor = float(doc.get("factor", 1.0))
+        try:
+            trk = _load_csv_track(main) if main.suffix.lower() == ".csv" else _load_toml(main)
+        except InputError as exc:  # named as the user's files, never the temporary folder
+            raise InputError(
+                f"stored track definition of {doc['name']!r}: {user(str(exc))}"
+            ) from None
+    factor = doc.get("factor", 1.0)  # (checked by TrackSpectrum: a number, not a boolean)
     limits = doc.get("wavelength_limits") or trk.wavelength_limits
     components = {
         k: dataclasses.replace(
