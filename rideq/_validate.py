@@ -207,10 +207,12 @@ def real_array(
     elif hasattr(values, "__array__") or hasattr(values, "dtype"):  # DataArray, Series, …
         arr = np.asarray(values)
     else:  # a list: its items as given (numpy would turn [True, 2] into [1, 2])
-        try:
-            arr = np.asarray(values, dtype=object)
-        except (TypeError, ValueError):
-            raise _fail(name, where, f"must be numbers{_unit(unit)}, got {values!r}") from None
+        arr = _flat_numbers(values)
+        if arr is None:
+            try:
+                arr = np.asarray(values, dtype=object)
+            except (TypeError, ValueError):
+                raise _fail(name, where, f"must be numbers{_unit(unit)}, got {values!r}") from None
     kind = arr.dtype.kind
     if kind == "O":
         flat = arr.ravel()
@@ -242,6 +244,20 @@ def real_array(
     if max_size is not None and arr.size > max_size:  # a nested list counted by its length
         raise _too_many(name, where, arr.size, max_size, items)
     return arr
+
+
+def _flat_numbers(values) -> np.ndarray | None:
+    """The fast path of a flat list of numbers: numpy's own array of it if that is
+    numeric, 1-D and no item is a boolean (which numpy would have made a number), else
+    None (the items are then checked one by one)."""
+    try:
+        arr = np.asarray(values)
+    except (TypeError, ValueError):
+        return None
+    if arr.dtype.kind not in "iuf" or arr.ndim != 1:
+        return None
+    bools = (bool, np.bool_)
+    return None if any(isinstance(x, bools) for x in values) else arr
 
 
 def _too_many(name: str, where: str, n: int, limit: int, items: str) -> InputError:

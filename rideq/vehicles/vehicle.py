@@ -581,6 +581,8 @@ def _check_attachments(veh: Vehicle, labels: Sequence[str]) -> None:
     or an element role the vehicle lacks), as an InputError naming ``labels[i]``."""
     from ..model.system import ModelError
 
+    if not veh.attachments:
+        return
     model = veh.family.build(veh.params)
     owner = {b: "a body of the vehicle" for b in model.bodies}
     length = _length(veh.family, veh.params)
