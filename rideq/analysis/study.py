@@ -358,16 +358,21 @@ class _FileSink(ABC):
 
     def __init__(self, path: Path, attrs: dict, chunk_size: int) -> None:
         self.path, self.attrs, self.chunk_size = path, attrs, chunk_size
-        self.tmp = path.with_name(f".{path.name}.partial-{uuid.uuid4().hex[:8]}")
+        self.tmp = _sibling(path, "partial")
         self.written = 0
         self.handle: Any = None  # an open file the subclass appends through
 
     def write(self, chunk: xr.Dataset) -> None:
         chunk = chunk.assign_attrs(self.attrs)
-        if self.written == 0:
-            self._create(chunk)
-        else:
-            self._append(chunk)
+        try:
+            if self.written == 0:
+                self._create(chunk)
+            else:
+                self._append(chunk)
+        except OSError as exc:  # named as the user's store, not its temporary name
+            raise OSError(
+                exc.errno, f"writing {self.path}: {exc.strerror}", str(self.path)
+            ) from exc
         self.written += chunk.sizes[VARIANT_DIM]
 
     def _encoding(self, chunk: xr.Dataset, key: str) -> dict:
@@ -458,6 +463,15 @@ class _UnstableTally:
         self.sink.write(chunk)
 
 
+def _sibling(path: Path, what: str) -> Path:
+    """A hidden temporary name beside ``path`` (``.NAME.what-XXXXXXXX``), the name cut
+    so that the whole stays within 255 bytes, a file name's limit: a store name the
+    system accepts never fails on its temporary's length."""
+    tag = f".{what}-{uuid.uuid4().hex[:8]}"
+    head = path.name.encode()[: 255 - 1 - len(tag)].decode(errors="ignore")
+    return path.with_name(f".{head}{tag}")
+
+
 def _remove(path: Path) -> None:
     if path.is_dir() and not path.is_symlink():
         shutil.rmtree(path, ignore_errors=True)
@@ -468,7 +482,7 @@ def _remove(path: Path) -> None:
 def _replace(tmp: Path, final: Path) -> None:
     """Move the finished store into place (a directory store replaces an old one)."""
     if final.is_dir() and not final.is_symlink():
-        old = final.with_name(f".{final.name}.old-{uuid.uuid4().hex[:8]}")
+        old = _sibling(final, "old")
         os.replace(final, old)
         os.replace(tmp, final)
         shutil.rmtree(old, ignore_errors=True)

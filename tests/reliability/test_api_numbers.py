@@ -405,3 +405,20 @@ def test_stored_track_errors_name_the_users_files_not_a_temporary_folder():
         with pytest.raises(InputError) as info:
             track_from_definition(tampered)
         assert "rideq-track-" not in str(info.value) and "file name" in str(info.value)
+
+
+def test_study_store_errors_name_the_store_not_its_temporary(tmp_path):
+    """A study streams into a hidden temporary beside the store: a store name the system
+    accepts (240 characters) must not fail on the temporary's longer name, and a write
+    that fails names the store the user gave."""
+    from rideq.analysis.study import open_study, parameter_study
+
+    grid = np.linspace(0.5, 4.0, 8)
+    ok = tmp_path / ("a" * 240 + ".nc")
+    parameter_study(VEH, TRK, {"cs": [2e4, 3e4]}, [200.0], grid, store=ok).close()
+    assert open_study(ok).sizes["cs"] == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == [ok.name]  # no temporary left
+    bad = tmp_path / ("c" * 260 + ".nc")  # too long for the system itself
+    with pytest.raises(OSError) as info:
+        parameter_study(VEH, TRK, {"cs": [2e4, 3e4]}, [200.0], grid, store=bad)
+    assert ".partial-" not in str(info.value) and info.value.filename == str(bad)
