@@ -352,19 +352,21 @@ def frequency_grid(
     *,
     allow_zero: bool = False,
     min_lines: int = 2,
-    max_lines: int | None = None,
+    bounded: bool = False,
 ) -> np.ndarray:
     """A frequency grid [Hz]: 1-D real numbers (:func:`real_array`), at least
-    ``min_lines`` and at most ``max_lines`` lines (default :data:`MAX_LINES`, the
-    limit of the command line's grid, checked before anything is converted),
-    finite, > 0 (``allow_zero``: ≥ 0, for a periodogram's 0-Hz line), strictly
-    increasing.
+    ``min_lines`` lines, finite, > 0 (``allow_zero``: ≥ 0, for a periodogram's 0-Hz
+    line), strictly increasing; ``bounded`` (a grid rideq is to compute responses on:
+    the sweep, the studies, :func:`rideq.response.frequency_response`): at most
+    :data:`MAX_LINES` lines, the command line's limit, checked on the length before
+    anything is converted.  (A PSD the user already holds, e.g. the periodogram of a
+    long record for the comfort indices, is not bounded.)
 
     The one grid check of rideq.  Two lines at least: an r.m.s., a band power and a
     line's bin width are integrals over the grid, and one line has no width (the
     r.m.s. of one line would be 0 whatever its PSD).
     """
-    limit = MAX_LINES if max_lines is None else max_lines
+    limit = MAX_LINES if bounded else None
     f = real_array(frequency, name, unit="Hz", max_size=limit, items="frequency lines")
     f = f.astype(float, copy=False)
     if f.ndim != 1:

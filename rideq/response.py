@@ -59,7 +59,7 @@ def validate_frequency(frequency: Sequence[float] | np.ndarray) -> np.ndarray:
     at least one and at most :data:`rideq._validate.MAX_LINES` lines, finite, > 0,
     strictly increasing [Hz] — :func:`rideq._validate.frequency_grid`, the one grid
     check (an :class:`~rideq.errors.InputError`, a ValueError, naming ``frequency``)."""
-    return frequency_grid(frequency, "frequency", min_lines=1)
+    return frequency_grid(frequency, "frequency", min_lines=1, bounded=True)
 
 
 def channel_response(

@@ -121,8 +121,11 @@ def sweep(
     ----------
     vehicle : a Vehicle, or a shipped name / path for :func:`rideq.load_vehicle`
     track : a TrackSpectrum, or a shipped name / path for :func:`rideq.load_track`
-    speed_kmh : speeds [km/h], strictly increasing (default 100:300:10)
-    frequency : increasing frequency grid [Hz], at least two lines (default 0.05:0.05:80)
+    speed_kmh : speeds [km/h], strictly increasing, at most
+        :data:`rideq._validate.MAX_SPEEDS` (default 100:300:10); a list, an array
+        (0-d: one speed) or a DataArray, of real numbers (not booleans or strings)
+    frequency : increasing frequency grid [Hz] of real numbers, at least two lines and at
+        most :data:`rideq._validate.MAX_LINES` (default 0.05:0.05:80)
     speed : speeds [m/s], instead of ``speed_kmh``
     locations : carbody points: names and/or positions x, (x, y) or (x, y, z)
         [m] (see :meth:`Vehicle.resolve_locations`); default ``front``, ``centre``, ``rear``
@@ -157,7 +160,7 @@ def sweep(
     veh = load_vehicle(vehicle) if not isinstance(vehicle, Vehicle) else vehicle
     trk = load_track(track) if not isinstance(track, TrackSpectrum) else track
     v = _speeds(speed_kmh, speed)
-    f = V.frequency_grid(V.default_frequency() if frequency is None else frequency)
+    f = V.frequency_grid(V.default_frequency() if frequency is None else frequency, bounded=True)
     locs = veh.resolve_locations(locations)
     model = veh.output_model(locs)
     floor_names = [f"{veh.family.carbody}.{loc}.{d}" for loc in locs for d in veh.directions]

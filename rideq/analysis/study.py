@@ -814,7 +814,7 @@ def _inputs(vehicle, track, parameters, speed_kmh, frequency, locations, store, 
     veh = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
     trk = track if isinstance(track, TrackSpectrum) else load_track(track)
     kmh = default_speeds_kmh() if speed_kmh is None else speeds(speed_kmh, "speeds")
-    f = None if frequency is None else frequency_grid(frequency)
+    f = None if frequency is None else frequency_grid(frequency, bounded=True)
     if chunk_size is not None and (
         isinstance(chunk_size, bool)
         or not isinstance(chunk_size, int | np.integer)

@@ -422,3 +422,22 @@ def test_study_store_errors_name_the_store_not_its_temporary(tmp_path):
     with pytest.raises(OSError) as info:
         parameter_study(VEH, TRK, {"cs": [2e4, 3e4]}, [200.0], grid, store=bad)
     assert ".partial-" not in str(info.value) and info.value.filename == str(bad)
+
+
+def test_only_grids_to_compute_on_are_bounded(monkeypatch):
+    """The line limit is for grids rideq computes responses on (sweep, studies, FRFs);
+    a PSD the user holds, e.g. the periodogram of a long record, is not bounded: with
+    the limit lowered to 100 lines, a 101-line sweep grid is refused and the same grid
+    with a PSD is a weighted r.m.s. (the trapezoid of a flat PSD × |W|², independent)."""
+    from scipy.integrate import trapezoid
+
+    from rideq import comfort as rc
+
+    monkeypatch.setattr(V, "MAX_LINES", 100)
+    f = np.linspace(0.5, 20.0, 101)
+    _no_work(monkeypatch)
+    with pytest.raises(InputError, match="101 frequency lines; at most 100"):
+        rideq.sweep(VEH, TRK, [200.0], f)
+    w = float(rc.weighted_rms(f, np.ones_like(f), "Wd", rule="trapezoid"))
+    ref = np.sqrt(trapezoid(np.abs(rc.weighting(f, "Wd")) ** 2, f))
+    assert w == pytest.approx(ref, rel=1e-12)
