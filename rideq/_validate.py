@@ -291,8 +291,8 @@ DEFAULT_SPEEDS_KMH = (100.0, 300.0, 10.0)
 DEFAULT_FMAX = 80.0
 DEFAULT_DF = 0.05
 MAX_LINES = 10_000_000
-"""Largest frequency grid accepted (fmax/df lines, or an explicit array): beyond it
-the arrays overflow memory."""
+"""Largest frequency grid accepted for a computation (fmax/df lines, or an explicit
+grid for a sweep, a study or a frequency response): beyond it the arrays overflow memory."""
 MAX_SPEEDS = 10_000
 """Most speeds one sweep accepts (the command line's and the API's limit; a parameter
 study repeats the sweep per variant)."""
