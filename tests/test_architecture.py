@@ -78,10 +78,8 @@ def test_only_sweep_is_taken_from_speedsweep():
 
 
 #: functions still over 100 lines (docstring included), each owned by an open item
-#: (issue 20 §6): parameter_study (a 100-line docstring over a 56-line body)
-LONG_FUNCTIONS = {
-    "analysis/study.py:parameter_study",
-}
+#: (issue 20 §6): none left
+LONG_FUNCTIONS: set[str] = set()
 
 
 def test_no_function_over_100_lines():
