@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _validate as V
 from .._fileio import input_path
 from ..errors import InputError
 from .artefacts import clean_estimate
@@ -191,6 +192,7 @@ def _time_series(p: Path, md: MeasurementMeta, direction: str, segment_s: float)
         )
     x = series.channels[direction]
     fs = series.sample_rate
+    segment_s = V.number(segment_s, "segment_s", kind="positive", unit="s", where=str(p))
     try:
         if series.speed_kmh is not None:
             pieces = [

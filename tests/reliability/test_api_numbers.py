@@ -441,3 +441,20 @@ def test_only_grids_to_compute_on_are_bounded(monkeypatch):
     w = float(rc.weighted_rms(f, np.ones_like(f), "Wd", rule="trapezoid"))
     ref = np.sqrt(trapezoid(np.abs(rc.weighting(f, "Wd")) ** 2, f))
     assert w == pytest.approx(ref, rel=1e-12)
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), 0.0, -1.0, True, "8"])
+def test_load_measurement_segment_is_checked_before_the_speed_pieces(tmp_path, bad):
+    """A record with a speed column used to raise ValueError from int(round(nan·fs))."""
+    from rideq.measure.measurement import load_measurement
+
+    t = np.arange(0, 60, 0.01)
+    rng = np.random.default_rng(0)
+    csv = tmp_path / "run.csv"
+    rows = "\n".join(f"{x:.2f},{a:.6f},200" for x, a in zip(t, rng.standard_normal(t.size)))
+    csv.write_text("time_s,az_m_s2,speed_kmh\n" + rows + "\n")
+    (tmp_path / "run.toml").write_text(
+        'vehicle = "shinkansen100"\ntrack = "german-low"\nposition_m = 0.0\n'
+    )
+    with pytest.raises(InputError, match="segment_s"):
+        load_measurement(csv, segment_s=bad)
