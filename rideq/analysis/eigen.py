@@ -31,7 +31,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
-from .._progress import report
+from .._progress import report, stage
 from ..model import LinearSystem
 from ..model.modes import (
     UNDAMPED_ZETA,
@@ -542,9 +542,10 @@ def critical_speed(
         return _modal(A, mdiag, dofs, v)
 
     results = []
-    for k, v in enumerate(grid):  # progress on the terminal when the CLI opened a task
-        results.append(evaluate(float(v)))
-        report(k + 1, grid.size)
+    with stage("hunting scan", "speeds"):  # progress when the CLI opened a task
+        for k, v in enumerate(grid):
+            results.append(evaluate(float(v)))
+            report(k + 1, grid.size)
     zmin = np.array([float(np.min(r.damping_ratio)) for r in results])
     least = [int(np.argmin(r.damping_ratio)) for r in results]
     freqs = np.array([float(r.damped_frequency[i]) for r, i in zip(results, least, strict=True)])

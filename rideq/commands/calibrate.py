@@ -129,7 +129,7 @@ def run(args) -> int:
         base_psd = floor_density(floor.spectrum.estimate)
 
     effects = [e.strip() for e in args.effects.split(",")] if args.effects else None
-    with task("calibrating", "hypotheses"):
+    with task("calibrate", "hypotheses"):
         res = calibrate(
             [s for m in meas for s in m.spectra],
             veh,
@@ -184,7 +184,8 @@ def _calibrate_fleet(args, meas, band) -> int:
 
         client = connect_scheduler(args.scheduler)
     try:
-        results = calibrate_fleet(jobs, client)
+        with task(f"calibrate --fleet ({len(jobs)} records)", "hypotheses"):
+            results = calibrate_fleet(jobs, client)
     finally:
         if client is not None:
             client.close()

@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 
 from .._fileio import atomic_write, commit_outputs
-from .._progress import callback, task
+from .._progress import task
 from .._validate import speeds
 from . import UsageError
 
@@ -84,8 +84,7 @@ def run(args) -> int:
                 locations.append(float(item))
             except ValueError:
                 locations.append(item)
-    progress = callback("sweeping", "speeds")
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), task("sweep", "speeds") as progress:
         warnings.simplefilter("ignore", RuntimeWarning)  # reported in the table instead
         ds = sweep(
             args.vehicle,
