@@ -16,14 +16,24 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["main", "parse_speeds", "atomic_write", "build_parser", "COMMANDS"]
+__all__ = [
+    "main",
+    "parse_speeds",
+    "atomic_write",
+    "build_parser",
+    "COMMANDS",
+    "HelpFormatter",
+    "example_epilog",
+]
 
 from ._fileio import atomic_write  # noqa: E402  (re-exported)
 from ._progress import set_quiet  # noqa: E402
 from .commands import (  # noqa: E402
+    HelpFormatter,
     UsageError,  # noqa: E402
     calibrate,
     critical_speeds,
+    example_epilog,
     listing,
     report,
     sweep,
@@ -33,15 +43,30 @@ from .commands.sweep import MAX_SPEEDS, parse_speeds  # noqa: E402, F401  (re-ex
 #: the commands, one module each (rideq/commands/), in the order of ``rideq --help``
 COMMANDS = (listing, sweep, critical_speeds, report, calibrate)
 
+QUIET_HELP = (
+    "no progress: neither the bar (on a terminal) nor the line per long stage with its "
+    "elapsed time (on a pipe or log file)"
+)
+
 #: argparse destinations that name output files: declared to the output layer
 #: (:class:`rideq._fileio.OutputSet`), never overwritten without --force
 OUTPUT_OPTIONS = ("out", "report", "json", "scan_out")
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str) -> None:  # one line, exit 2
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
+
+
+#: the example of the commands registered outside rideq/commands/ (``comfort``)
+EXAMPLES = {
+    "comfort": "rideq comfort data/measured/floor_mode_aalrt_100.csv --out floor.nc",
+}
 
 
 def _version() -> str:
@@ -51,10 +76,16 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="rideq", description="Frequency-domain railway ride comfort.")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    p = _Parser(
+        prog="rideq",
+        description="Frequency-domain railway ride comfort.",
+        epilog=example_epilog("rideq list", "rideq sweep --vehicle icf_gs --out icf.csv")
+        + "\n`rideq COMMAND --help` shows each command's options, defaults and an example.",
+    )
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     sub.required = True
     p.add_argument("--version", action="version", version=f"rideq {_version()}")
+    p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     for command in COMMANDS:  # one module per command, in rideq/commands/
         command.add_parser(sub)
     try:
@@ -65,12 +96,13 @@ def build_parser() -> argparse.ArgumentParser:
         sc = comfort_command.add_parser(sub)
         if sc is not None and sc.get_default("func") is None:
             sc.set_defaults(func=comfort_command.run)
+        if sc is not None and not sc.epilog:
+            sc.epilog = example_epilog(EXAMPLES["comfort"])
     for name, sp in sub.choices.items():
         if name != "list":
             sp.add_argument("--force", action="store_true", help="replace existing output files")
-        sp.add_argument(
-            "--quiet", action="store_true", help="no progress bars (they show on a terminal only)"
-        )
+        # SUPPRESS: a sub-command's unset --quiet leaves a global `rideq --quiet` in force
+        sp.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help=QUIET_HELP)
     return p
 
 
@@ -105,6 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _run(args) -> int:
     """Run the parsed command inside its output set; map errors to exit codes."""
     from ._fileio import USER_ERRNOS, Terminated, os_error_message
+    from .commands.outputs import check_formats
     from .errors import InputError
     from .model import ModelError
 
@@ -112,6 +145,7 @@ def _run(args) -> int:
     try:
         outputs = _declare_outputs(args)
         with outputs:
+            check_formats(args)  # the format follows the extension, or one line (exit 2)
             if args.command == "sweep" and args.out:
                 args.out = str(outputs.path_of("--out"))  # a default name may have moved on
             code = int(args.func(args) or 0)

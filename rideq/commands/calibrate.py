@@ -11,7 +11,7 @@ import numpy as np
 
 from .._fileio import commit_outputs, write_text_atomic
 from .._progress import task
-from . import UsageError
+from . import UsageError, example_epilog
 
 __all__ = ["add_parser", "run"]
 
@@ -19,7 +19,15 @@ __all__ = ["add_parser", "run"]
 def add_parser(subparsers):
     """Register ``calibrate``; returns the parser."""
     sc = subparsers.add_parser(
-        "calibrate", help="explain a measurement: residual, effect, before/after"
+        "calibrate",
+        help="explain a measurement: residual, effect, before/after",
+        description="Compare measured floor (or seat) spectra with the model their sidecar "
+        "names, find the effect of the library (`rideq list effects`) that explains the "
+        "residual, fit it and report the error before and after.",
+        epilog=example_epilog(
+            "rideq calibrate data/measured/equipment_shinkansen100_300.csv --json out.json "
+            "--report out.html"
+        ),
     )
     sc.add_argument(
         "measurements",
@@ -32,12 +40,18 @@ def add_parser(subparsers):
         "--input",
         default=None,
         metavar="FLOOR.csv",
-        help="measured floor record: transmissibility mode (seat vs floor)",
+        help="measured floor record: transmissibility mode (seat vs floor) (default: none)",
     )
-    sc.add_argument("--json", default=None, help="write the result as JSON (docs/design.md §5)")
-    sc.add_argument("--report", default=None, help="write an HTML report")
+    sc.add_argument(
+        "--json", default=None, help="write the result as JSON (docs/design.md §5) (default: none)"
+    )
+    sc.add_argument("--report", default=None, help="write an HTML report (default: none)")
     sc.add_argument("--band", default="0.5:20", help="analysis band f_lo:f_hi [Hz]")
-    sc.add_argument("--effects", default=None, help="comma list of candidate effects (default all)")
+    sc.add_argument(
+        "--effects",
+        default=None,
+        help="comma list of candidate effects (`rideq list effects`; default: all)",
+    )
     sc.add_argument(
         "--segment", type=_positive_seconds, default=8.0, help="Welch segment length [s]"
     )
@@ -50,7 +64,8 @@ def add_parser(subparsers):
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="with --fleet: dask.distributed scheduler to fit the records on in parallel",
+        help="with --fleet: dask.distributed scheduler to fit the records on in parallel "
+        "(default: none, one after the other here)",
     )
     sc.set_defaults(func=run)
     return sc

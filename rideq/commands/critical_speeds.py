@@ -31,11 +31,15 @@ import numpy as np
 
 from ..analysis.stability import has_creep, hunting_speed, is_creep_mode
 from ..errors import InputError
+from . import example_epilog
+from .outputs import FORMATS, output_format, write_frame
 
 __all__ = ["add_parser", "run", "parse_scan", "TABLE_EXTENSIONS"]
 
-#: File extensions ``--out`` accepts.
-TABLE_EXTENSIONS = (".csv", ".md", ".markdown", ".html", ".htm")
+#: File extensions ``--out`` accepts (``.parquet`` where pyarrow is installed).
+TABLE_EXTENSIONS = FORMATS[("critical-speeds", "out")]
+#: File extensions ``--scan-out`` accepts.
+SCAN_EXTENSIONS = FORMATS[("critical-speeds", "scan_out")]
 
 DEFAULT_SCAN = "18:720:9"  # km/h
 MAX_SCAN_SPEEDS = 10_000
@@ -73,6 +77,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
             "mode's damping ratio crosses zero (root bracketing) and list the least-damped "
             "modes there."
         ),
+        epilog=example_epilog(
+            "rideq critical-speeds --vehicle icf_gs --out icf-critical.csv --scan-out icf-scan.csv"
+        ),
     )
     p.add_argument("--vehicle", required=True, help="vehicle name or TOML path")
     p.add_argument(
@@ -81,7 +88,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help=f"hunting scan grid and table speed window start:stop:step [km/h] "
         f"(default {DEFAULT_SCAN})",
     )
-    p.add_argument("--modes", type=int, default=6, help="number of least-damped modes to list")
+    p.add_argument(
+        "--modes", type=int, default=6, help="number of least-damped modes to list (default 6)"
+    )
     p.add_argument(
         "--orders",
         type=int,
@@ -91,9 +100,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--out",
         default=None,
-        help="write the critical-velocity table: .csv, .md or .html (optional)",
+        help="write the critical-velocity table, format by extension: .csv, .md, .html or "
+        ".parquet (needs pyarrow) (default: none)",
     )
-    p.add_argument("--scan-out", default=None, help="CSV table of the hunting scan (optional)")
+    p.add_argument(
+        "--scan-out",
+        default=None,
+        help="table of the hunting scan (speed, stability, least damping ratio, mode): .csv "
+        "or .parquet (default: none)",
+    )
     p.set_defaults(func=run)
     return p
 
@@ -106,18 +121,8 @@ def _output_folder(path: str, option: str = "--out") -> Path:
     return folder
 
 
-def _write_csv(path: str, df) -> None:
-    from .._fileio import atomic_write
-
-    atomic_write(path, lambda tmp: df.to_csv(tmp, index=False, float_format="%.6g"))
-
-
 def _check_out(path: str) -> None:
-    ext = Path(path).suffix.lower()
-    if ext not in TABLE_EXTENSIONS:
-        raise InputError(
-            f"--out {path}: unknown table format {ext or '(none)'!r}; use .csv, .md or .html"
-        )
+    output_format(path, TABLE_EXTENSIONS)  # (the CLI checked it already; the API did not)
     _output_folder(path)
 
 
@@ -151,7 +156,7 @@ def _print_hunting(veh, cs, grid, modes: int) -> None:
 def run(args) -> int:
     """Run ``critical-speeds``; returns the exit code (0)."""
     from .._progress import task
-    from ..analysis.critical import critical_velocity_table, format_table_text, write_table
+    from ..analysis.critical import critical_velocity_table, format_table_text
     from ..report.stability import stability_note
     from ..vehicles import load_vehicle
 
@@ -201,9 +206,9 @@ def run(args) -> int:
     if scan_out:
         df = cs.to_pandas()
         df.insert(0, "vehicle", veh.name)
-        _write_csv(scan_out, df)
+        write_frame(df, scan_out, "--scan-out", SCAN_EXTENSIONS, float_format="%.6g")
     if args.out:
-        write_table(table, args.out)
+        write_frame(table, args.out, "--out", TABLE_EXTENSIONS, float_format="%.6g")
     from .._fileio import commit_outputs
 
     commit_outputs()  # both tables, or neither

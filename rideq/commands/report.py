@@ -15,6 +15,8 @@ from pathlib import Path
 from .._progress import task
 from ..errors import InputError
 from ..report.command import open_sweep, parse_speed_list, write_sweep_report
+from . import example_epilog
+from .sweep import add_parameter_set, check_parameter_set
 
 __all__ = ["add_parser", "run"]
 
@@ -28,19 +30,38 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
             "Write one HTML file (figures embedded, no network needed) with the vehicle and "
             "track summary, PSD map with geometric-filter and critical-velocity lines, PSDs at "
             "chosen speeds, comfort indices vs speed, one-third-octave bands against the ISO 2631 "
-            "boundaries, critical-velocity and eigenvalue tables, and warnings."
+            "boundaries, critical-velocity and eigenvalue tables, and warnings.  "
+            "--parameter-set recomputes the weighted r.m.s. and N_MV of the saved spectra "
+            "with another EN 12299 parameter set of Wb (the report's warning on the disputed "
+            "default set points here)."
+        ),
+        epilog=example_epilog(
+            "rideq report sweep.nc --out sweep.html --psd-speeds 200,300",
+            "rideq report sweep.nc --out sweep-iso8041.html --parameter-set iso8041",
         ),
     )
     p.add_argument("sweep", metavar="SWEEP.nc", help="netCDF file written by rideq sweep --out")
     p.add_argument("--out", default=None, help="HTML report (default: SWEEP.html)")
     p.add_argument(
-        "--vehicle", default=None, help="vehicle name or TOML path (default: the sweep's)"
+        "--vehicle",
+        default=None,
+        help="vehicle name or TOML path (default: the one stored in the sweep)",
     )
-    p.add_argument("--figures", default=None, metavar="DIR", help="also save the figures in DIR")
+    p.add_argument(
+        "--figures",
+        default=None,
+        metavar="DIR",
+        help="also save the figures in DIR (default: none)",
+    )
     p.add_argument(
         "--format", default="png", choices=("png", "svg"), help="figure format for --figures"
     )
-    p.add_argument("--psd-speeds", default=None, help="speeds of the PSD figure, comma list [km/h]")
+    p.add_argument(
+        "--psd-speeds",
+        default=None,
+        help="speeds of the PSD figure, comma list [km/h] (default: a few chosen from the sweep)",
+    )
+    add_parameter_set(p)
     p.set_defaults(func=run)
     return p
 
@@ -55,7 +76,11 @@ def run(args) -> int:
     if out.exists() and not getattr(args, "force", False):
         raise InputError(f"{out} exists; use --force to replace it or --out to choose another name")
     speeds = parse_speed_list(args.psd_speeds)
+    parameter_set = getattr(args, "parameter_set", None)
+    check_parameter_set(parameter_set)
     ds = open_sweep(args.sweep)
+    if parameter_set is not None:
+        ds = _recompute_comfort(ds, parameter_set)
 
     with task("report", "figures"):
         write_sweep_report(
@@ -70,3 +95,19 @@ def run(args) -> int:
     if args.figures:
         print(f"figures in {args.figures} ({args.format})")
     return 0
+
+
+def _recompute_comfort(ds, parameter_set: str):
+    """The sweep with its comfort variables recomputed from its stored PSDs with another
+    parameter set of the vertical weighting (:func:`rideq.speedsweep.add_comfort`)."""
+    from ..speedsweep import add_comfort
+
+    standard = "EN 12299"
+    if "weighted_rms" in ds:
+        standard = str(ds.weighted_rms.attrs.get("standard", standard) or standard)
+    out = add_comfort(ds, standard=standard, parameter_set=parameter_set)
+    out.attrs["comfort_recomputed"] = (
+        f"rideq report --parameter-set {parameter_set}: weighted r.m.s. and N_MV recomputed "
+        "from the stored PSDs"
+    )
+    return out

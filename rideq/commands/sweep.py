@@ -12,12 +12,20 @@ import warnings
 
 import numpy as np
 
-from .._fileio import atomic_write, commit_outputs
+from .._fileio import commit_outputs
 from .._progress import task
 from .._validate import speeds
-from . import UsageError
+from . import UsageError, example_epilog
+from .outputs import write_dataset
 
-__all__ = ["add_parser", "run", "parse_speeds", "MAX_SPEEDS"]
+__all__ = [
+    "add_parser",
+    "run",
+    "parse_speeds",
+    "MAX_SPEEDS",
+    "add_parameter_set",
+    "check_parameter_set",
+]
 
 #: most speeds one ``rideq sweep`` accepts (use parameter studies for more)
 MAX_SPEEDS = 10_000
@@ -51,21 +59,68 @@ def parse_speeds(text: str) -> np.ndarray:
 
 def add_parser(subparsers):
     """Register ``sweep``; returns the parser."""
-    ss = subparsers.add_parser("sweep", help="carbody acceleration PSDs over a range of speeds")
+    ss = subparsers.add_parser(
+        "sweep",
+        help="carbody acceleration PSDs over a range of speeds",
+        description="Compute the carbody floor acceleration PSDs of a vehicle on a track "
+        "spectrum over a range of speeds, with the r.m.s., weighted r.m.s., Sperling Wz and "
+        "EN 12299 N_MV at each location; print the per-speed table and write the results.",
+        epilog=example_epilog(
+            "rideq sweep --vehicle icf_gs --track indian --speeds 20:160:10 --out icf.csv",
+            "rideq sweep --speeds 200,300 --parameter-set iso8041 --report sweep.html",
+        ),
+    )
     ss.add_argument("--vehicle", default="shinkansen100", help="vehicle name or TOML path")
     ss.add_argument("--track", default="german-low", help="track spectrum name or path")
     ss.add_argument("--speeds", default="100:300:10", help="km/h: start:stop:step or a,b,c")
     ss.add_argument("--fmax", type=float, default=80.0, help="highest frequency [Hz]")
     ss.add_argument("--df", type=float, default=0.05, help="frequency step [Hz]")
-    ss.add_argument("--locations", default=None, help="comma list of names or positions x [m]")
+    ss.add_argument(
+        "--locations",
+        default=None,
+        help="comma list of names or positions x [m] (default: the vehicle's named "
+        "locations, see `rideq list vehicles --vehicle NAME`)",
+    )
+    add_parameter_set(ss)
     ss.add_argument(
         "--out",
         default=None,
-        help="netCDF output file (default sweep.nc, or sweep-N.nc if that exists; '' for none)",
+        help="output file, format by extension: .nc netCDF (everything), .csv a table of the "
+        "indices per speed and location, .parquet the same table (needs pyarrow) "
+        "(default: sweep.nc, or sweep-N.nc if that exists; '' for none)",
     )
-    ss.add_argument("--report", default=None, metavar="HTML", help="also write the HTML report")
+    ss.add_argument(
+        "--report", default=None, metavar="HTML", help="also write the HTML report (default: none)"
+    )
     ss.set_defaults(func=run)
     return ss
+
+
+def add_parameter_set(parser) -> None:
+    """The ``--parameter-set`` option (``sweep``, ``report``): the EN 12299 Wb set."""
+    parser.add_argument(
+        "--parameter-set",
+        dest="parameter_set",
+        default=None,
+        metavar="NAME",
+        help="EN 12299 parameter set of the vertical weighting Wb for the weighted r.m.s. "
+        "and N_MV, e.g. en12299-public-codes or iso8041 (default: the standard's default "
+        "set; `rideq list parameter-sets` lists them)",
+    )
+
+
+def check_parameter_set(name: str | None, standard: str = "EN 12299") -> None:
+    """Refuse an unknown ``--parameter-set`` before anything is computed (one line)."""
+    if name is None:
+        return
+    from .listing import parameter_sets
+
+    known = [w["parameter_set"] for w in parameter_sets(standard)]
+    if name not in known:
+        raise UsageError(
+            f"--parameter-set {name!r}: {standard} has no such parameter set of the vertical "
+            f"weighting Wb; known: {', '.join(known)} (`rideq list parameter-sets`)"
+        )
 
 
 def run(args) -> int:
@@ -75,6 +130,7 @@ def run(args) -> int:
 
     speeds = parse_speeds(args.speeds)
     f = default_frequency(args.fmax, args.df)
+    check_parameter_set(getattr(args, "parameter_set", None))
     locations = None
     if args.locations:
         locations = []
@@ -93,10 +149,11 @@ def run(args) -> int:
             frequency=f,
             locations=locations,
             progress=progress,
+            parameter_set=getattr(args, "parameter_set", None),
         )
     ds.attrs["command"] = "rideq " + " ".join(getattr(args, "argv", sys.argv[1:]))
     if args.out:
-        atomic_write(args.out, lambda tmp: ds.to_netcdf(tmp, format="NETCDF4"))
+        write_dataset(ds, args.out)  # .nc, .csv or .parquet by the extension
     if args.report:
         from ..report.command import write_sweep_report
 

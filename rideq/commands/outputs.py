@@ -1,0 +1,192 @@
+"""Output formats of the commands: the format follows the file's extension.
+
+Every output option of every command names the formats it writes
+(:data:`FORMATS`); :func:`check_formats` refuses any other extension in one line
+(exit 2) before anything is computed, so a ``.csv`` name never receives a
+netCDF file.  The writers (:func:`write_dataset`, :func:`write_frame`) go
+through the output layer (:func:`rideq._fileio.atomic_write`): a temporary in
+the target folder, renamed when the whole command has succeeded.
+
+Formats
+-------
+``.nc``       netCDF-4, the whole Dataset (what ``rideq report`` reads back)
+``.csv``      a tidy table (:func:`index_table`): one row per speed × location,
+              columns ``speed_kmh``, ``location``, the location's position and
+              every per-speed / per-location index (one column per direction)
+``.parquet``  the same table as Apache Parquet, when ``pyarrow`` is installed
+``.md``, ``.html``  the critical-velocity table (Markdown, HTML)
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+from ..errors import InputError
+
+__all__ = [
+    "FORMATS",
+    "check_formats",
+    "output_format",
+    "has_parquet",
+    "index_table",
+    "write_dataset",
+    "write_frame",
+]
+
+
+def has_parquet() -> bool:
+    """True if ``pyarrow`` (the Parquet engine of pandas) can be imported."""
+    return importlib.util.find_spec("pyarrow") is not None
+
+
+#: extension → what is written there
+NAMES = {
+    ".nc": "netCDF",
+    ".csv": "CSV table",
+    ".parquet": "Parquet table",
+    ".md": "Markdown table",
+    ".markdown": "Markdown table",
+    ".html": "HTML",
+    ".htm": "HTML",
+    ".json": "JSON",
+}
+_DATASET = (".nc", ".csv", ".parquet")
+_TABLE = (".csv", ".parquet", ".md", ".markdown", ".html", ".htm")
+_HTML = (".html", ".htm")
+
+#: (command, argparse destination) → the extensions that output option writes.
+#: ``comfort --out`` writes netCDF only: its writer is in rideq.measure.comfort_command.
+FORMATS: dict[tuple[str, str], tuple[str, ...]] = {
+    ("sweep", "out"): _DATASET,
+    ("sweep", "report"): _HTML,
+    ("report", "out"): _HTML,
+    ("critical-speeds", "out"): _TABLE,
+    ("critical-speeds", "scan_out"): (".csv", ".parquet"),
+    ("comfort", "out"): (".nc",),
+    ("calibrate", "report"): _HTML,
+    ("calibrate", "json"): (".json",),
+}
+
+
+def output_format(path, allowed: tuple[str, ...], option: str = "--out") -> str:
+    """The extension of ``path`` (lower case) if it is one of ``allowed``.
+
+    Raises
+    ------
+    InputError
+        Another extension, or ``.parquet`` without pyarrow (one line naming the
+        option, the file and the formats that are possible here).
+    """
+    ext = Path(str(path)).suffix.lower()
+    usable = [e for e in allowed if e != ".parquet" or has_parquet()]
+    if ext == ".parquet" and ext in allowed and not has_parquet():
+        others = ", ".join(usable)
+        raise InputError(
+            f"{option} {path}: .parquet needs the pyarrow package, which is not installed; "
+            f"use {others} or install pyarrow"
+        )
+    if ext not in allowed:
+        kinds = ", ".join(f"{e} ({NAMES.get(e, e)})" for e in usable)
+        raise InputError(
+            f"{option} {path}: cannot write {ext or 'a file without extension'} "
+            f"here; the format follows the extension: {kinds}"
+        )
+    return ext
+
+
+def check_formats(args) -> None:
+    """Refuse every output of the parsed command whose extension it cannot write."""
+    for (command, dest), allowed in FORMATS.items():
+        value = getattr(args, dest, None) if args.command == command else None
+        if value:
+            output_format(value, allowed, "--" + dest.replace("_", "-"))
+
+
+def _column_unit(units: str) -> str:
+    """A column-name suffix for a CF unit string (``"m s-2"`` → ``"_m_s2"``, ``"Hz"`` →
+    ``"_hz"``), in the style of the measurement columns (``az_m_s2``, ``frequency_hz``)."""
+    text = str(units or "").strip()
+    if text in ("", "1", "-"):
+        return ""
+    return "_" + text.replace(" ", "_").replace("-", "").replace("/", "_").lower()
+
+
+def index_table(ds):
+    """The tidy table of a sweep's indices: one row per speed × location.
+
+    Columns: ``speed_kmh``, ``location``, ``location_x_m`` (and ``_y_m``, ``_z_m``
+    where the sweep stores them), then every variable whose dimensions are
+    speed [× location] [× direction] — the per-speed flags (``stable``,
+    ``accurate``, …) repeated on each location, the r.m.s. and weighted r.m.s.
+    accelerations, Sperling Wz and N_MV — one column per direction, named
+    ``NAME_DIRECTION`` and suffixed with the unit (``rms_z_m_s2``; none for
+    dimensionless indices).  Spectra (frequency, band) are left out: they are in
+    the netCDF file.  Values are the Dataset's, unrounded.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import numpy as np
+    import pandas as pd
+
+    n_speed = ds.sizes["speed"]
+    locs = [str(x) for x in ds.location.values] if "location" in ds.dims else [""]
+    n_loc = len(locs)
+    cols: dict[str, np.ndarray] = {
+        "speed_kmh": np.repeat(np.asarray(ds.speed_kmh.values, float), n_loc),
+        "location": np.tile(np.asarray(locs, dtype=object), n_speed),
+    }
+    for axis in ("x", "y", "z"):
+        name = f"location_{axis}"
+        if name in ds.coords and ds[name].dims == ("location",):
+            cols[f"{name}_m"] = np.tile(np.asarray(ds[name].values, float), n_speed)
+    allowed = {"speed", "location", "direction"}
+    for name, var in ds.data_vars.items():
+        dims = var.dims
+        if not dims or dims[0] != "speed" or not set(dims) <= allowed:
+            continue
+        unit = _column_unit(var.attrs.get("units", ""))
+        v = var.transpose(*[d for d in ("speed", "location", "direction") if d in dims])
+        if "location" not in dims:
+            v = v.expand_dims(location=n_loc, axis=1)
+        values = np.asarray(v.values)
+        if "direction" in dims:
+            for j, d in enumerate(str(x) for x in ds.direction.values):
+                cols[f"{name}_{d}{unit}"] = values[:, :, j].reshape(-1)
+        else:
+            cols[f"{name}{unit}"] = values.reshape(-1)
+    return pd.DataFrame(cols)
+
+
+def write_frame(
+    df, path, option: str = "--out", allowed=_TABLE, title: str | None = None, float_format=None
+):
+    """Write a table by its extension (CSV, Parquet, Markdown, HTML), atomically.
+
+    ``float_format`` (e.g. ``"%.6g"``) rounds the CSV; None writes every float so
+    that it reads back exactly."""
+    from .._fileio import atomic_write
+
+    ext = output_format(path, allowed, option)
+    if ext == ".parquet":
+        return atomic_write(path, lambda tmp: df.to_parquet(tmp, index=False))
+    if ext == ".csv":
+        return atomic_write(
+            path, lambda tmp: df.to_csv(tmp, index=False, float_format=float_format)
+        )
+    from ..analysis.critical import write_table  # Markdown and HTML
+
+    return write_table(df, path, title)
+
+
+def write_dataset(ds, path, option: str = "--out") -> Path:
+    """Write a sweep Dataset by extension: ``.nc`` whole, ``.csv`` / ``.parquet`` its
+    :func:`index_table`; atomically (no partial file, committed with the command)."""
+    from .._fileio import atomic_write
+
+    ext = output_format(path, _DATASET, option)
+    if ext == ".nc":
+        return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, format="NETCDF4"))
+    return write_frame(index_table(ds), path, option, allowed=_DATASET)
