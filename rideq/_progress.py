@@ -8,8 +8,9 @@ silent when used from Python.  On stderr the CLI shows:
 * on a terminal, a one-line bar ``label [####....] done/total unit`` once a stage
   has run for half a second (``_DELAY``), finished with its elapsed time;
 * anywhere else (a pipe, a log file), one line when a stage ends, e.g.
-  ``rideq: sweep 71 speeds … 3.2 s``, for stages that ran at least a second
-  (``_LINE_AFTER``) and succeeded — a failed stage is told by the error line;
+  ``rideq: sweep 71 speeds … 3.2 s``, for stages that ran at least five seconds
+  (``_LINE_AFTER``: not a one-speed sweep, imports included) and succeeded — a
+  failed stage is told by the error line;
 * nothing with ``--quiet`` (:func:`set_quiet`).
 
 A loop of library code that counts something else than the stage it runs in
@@ -42,7 +43,8 @@ __all__ = ["Bar", "report", "set_quiet", "task", "stage", "callback"]
 _QUIET = False
 _STACK: list[Bar] = []
 _DELAY = 0.5  # seconds before a bar appears on a terminal: short steps print nothing
-_LINE_AFTER = 1.0  # seconds a stage must last for its line on a non-terminal stream
+_LINE_AFTER = 5.0  # seconds a stage must last for its line on a non-terminal stream
+_SINGULAR = {"speeds": "speed", "figures": "figure", "hypotheses": "hypothesis"}
 _WIDTH = [0]  # width of the bar text last drawn (a shorter one is padded over it)
 
 
@@ -114,7 +116,8 @@ class Bar:
 
     def line(self, elapsed: float) -> str:
         """The stage line, e.g. ``"rideq: sweep 71 speeds … 3.2 s"``."""
-        count = f" {self.total}{self._unit()}" if self.total > 0 else ""
+        unit = _SINGULAR.get(self.unit, self.unit) if self.total == 1 else self.unit
+        count = (f" {self.total} {unit}" if unit else f" {self.total}") if self.total > 0 else ""
         return f"rideq: {self.label}{count} … {elapsed:.1f} s\n"
 
     def end(self, failed: bool = False) -> None:

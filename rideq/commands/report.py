@@ -98,16 +98,58 @@ def run(args) -> int:
 
 
 def _recompute_comfort(ds, parameter_set: str):
-    """The sweep with its comfort variables recomputed from its stored PSDs with another
-    parameter set of the vertical weighting (:func:`rideq.speedsweep.add_comfort`)."""
-    from ..speedsweep import add_comfort
+    """The sweep computed again from its stored vehicle and track definitions, on its
+    own speeds, locations and frequencies, with another parameter set of the vertical
+    weighting (:func:`rideq.sweep`, the library's one entry to the comfort variables).
 
-    standard = "EN 12299"
-    if "weighted_rms" in ds:
-        standard = str(ds.weighted_rms.attrs.get("standard", standard) or standard)
-    out = add_comfort(ds, standard=standard, parameter_set=parameter_set)
-    out.attrs["comfort_recomputed"] = (
-        f"rideq report --parameter-set {parameter_set}: weighted r.m.s. and N_MV recomputed "
-        "from the stored PSDs"
-    )
-    return out
+    Raises
+    ------
+    InputError
+        A sweep without stored definitions, or one whose stored spectra this rideq
+        does not reproduce (rtol 1e-6; then the comfort numbers would describe
+        another computation than the file's).
+    """
+    import warnings
+
+    import numpy as np
+
+    from .._stored import stored_track, stored_vehicle
+    from ..speedsweep import sweep
+
+    veh, trk = stored_vehicle(ds.attrs), stored_track(ds.attrs)
+    if veh is None or trk is None:
+        raise InputError(
+            "--parameter-set: the sweep file does not store its vehicle and track "
+            "definitions; run `rideq sweep --parameter-set NAME` instead"
+        )
+    locations = {
+        str(n): (float(x), float(y), float(z))
+        for n, x, y, z in zip(
+            ds.location.values,
+            ds.location_x.values,
+            ds.location_y.values,
+            ds.location_z.values,
+            strict=True,
+        )
+    }
+    with warnings.catch_warnings(), task("sweep again (--parameter-set)", "speeds") as bar:
+        warnings.simplefilter("ignore", RuntimeWarning)  # the saved sweep's own flags
+        new = sweep(
+            veh,
+            trk,
+            speed=ds.speed.values,
+            frequency=ds.frequency.values,
+            locations=locations,
+            progress=bar,
+            parameter_set=parameter_set,
+        )
+    if not np.allclose(new.psd.values, ds.psd.values, rtol=1e-6, atol=0.0, equal_nan=True):
+        raise InputError(
+            "--parameter-set: this rideq does not reproduce the spectra stored in the sweep "
+            "file (another version?); run `rideq sweep --parameter-set NAME` instead"
+        )
+    standard = new.attrs.get("comfort_standard", "")
+    new.attrs = dict(ds.attrs)  # the saved run's provenance (command, history, definitions)
+    new.attrs["comfort_standard"] = standard
+    new.attrs["comfort_recomputed"] = f"rideq report --parameter-set {parameter_set}"
+    return new

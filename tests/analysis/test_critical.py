@@ -253,7 +253,7 @@ def test_command_scan_out_keeps_the_hunting_scan(tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, match",
     [
-        (["--vehicle", "diana_etr", "--out", "t.xls"], "unknown table format"),
+        (["--vehicle", "diana_etr", "--out", "t.xls"], "the format follows the extension"),
         (["--vehicle", "diana_etr", "--orders", "0"], "--orders"),
         (["--vehicle", "diana_etr", "--scan-out", "s.csv"], "no lateral dynamics"),
     ],

@@ -107,8 +107,9 @@ DF = pool("0.5|1|0.25|100", "0|-1|nan|inf|abc||-0")
 LOCATIONS = pool(
     "front|centre,rear|3.5|front,2|-12.25| centre ", "roof|,|1e9|nan|0,0,0|(1,2)|inf|front,roof"
 )
-NC_OUT = pool(
-    "o.nc|sub/o.nc|o.txt|", "missing/o.nc|existing.csv|sub|.|sweep.nc|meas.csv|veh.toml|/|sub/"
+NC_OUT = pool(  # the format follows the extension: o.csv is a table, o.txt is refused
+    "o.nc|sub/o.nc|o.csv|",
+    "missing/o.nc|existing.csv|sub|.|sweep.nc|meas.csv|veh.toml|/|sub/|o.txt",
 )
 HTML_OUT = pool("r.html", "missing/r.html|existing.html|sub||r.txt|meas.csv")
 TABLE_OUT = pool("t.csv|t.md|t.html", "t.txt|missing/t.csv|existing.csv||sub|noext")

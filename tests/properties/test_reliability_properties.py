@@ -5,6 +5,7 @@ docs/reliability.md."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import signal
 import subprocess
@@ -163,7 +164,8 @@ def test_random_output_collisions_refused_exactly_when_the_rules_say(
     except InputError:
         refused = True
     assert refused == refuse, (argv, refuse)
-    if refused:  # the whole command: exit 2, one line, the folder untouched
+    bad_format = not refused and _format_refused(command, outs)
+    if refused or bad_format:  # the whole command: exit 2, one line, the folder untouched
         before = _snapshot(arena)
         assert main(argv) == 2
         err = capsys.readouterr().err
@@ -171,6 +173,29 @@ def test_random_output_collisions_refused_exactly_when_the_rules_say(
         assert _snapshot(arena) == before
     assert not [p for p in os.listdir(arena) if p.endswith((".tmp", ".rideq-lock"))]
     COUNTS["output collisions (refused)" if refused else "output collisions (accepted)"] += 1
+    if bad_format:
+        COUNTS["output formats (refused)"] += 1
+
+
+#: the formats each output option writes, by extension (an independent statement of the
+#: rule "the format follows the extension"; .parquet only with pyarrow)
+_PARQUET = [".parquet"] if importlib.util.find_spec("pyarrow") else []
+WRITES = {
+    "sweep": {"--out": [".nc", ".csv", *_PARQUET], "--report": [".html", ".htm"]},
+    "critical-speeds": {
+        "--out": [".csv", ".md", ".markdown", ".html", ".htm", *_PARQUET],
+        "--scan-out": [".csv", *_PARQUET],
+    },
+}
+
+
+def _format_refused(command: str, outputs: dict[str, str]) -> bool:
+    """True if an output names a format its option does not write (``sweep --out t.csv``
+    writes a CSV table, ``--out a.html`` is refused, never HTML under a netCDF name)."""
+    return any(
+        name and Path(name).suffix.lower() not in WRITES[command][opt]
+        for opt, name in outputs.items()
+    )
 
 
 # ------------------------------------------------- 3. random signals during writes

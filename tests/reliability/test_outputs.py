@@ -157,8 +157,8 @@ def _q(s: str) -> str:
 @needs_mount
 def test_read_only_file_system_exit_2_nothing_left(tmp_path):
     r = _in_mount_namespace(
-        tmp_path, "ro", ["sweep", *FAST, "--out", "ok.nc", "--report", "mnt/r.html"]
-    )
+        tmp_path, "ro", ["sweep", *FAST, "--out", "ok.nc", "--report", "mnt/r.html", "--quiet"]
+    )  # --quiet: the error is the one line, with no stage line of the finished sweep
     assert r.returncode == 2, r.stderr
     assert_user_error(r.returncode, r.stderr, "mnt/r.html", "Read-only file system")
     assert r.stdout.split("@@")[1].split() == []
@@ -171,9 +171,9 @@ def test_full_file_system_exit_2_nothing_left(tmp_path, where):
     # 64 KiB: the locks fit; the netCDF (about 400 kB) or the HTML report (figures) does not
     if where == "out":
         argv = ["sweep", "--speeds", "100:300:10", "--fmax", "20", "--out", "mnt/x.nc",
-                "--report", "r.html"]  # fmt: skip
+                "--report", "r.html", "--quiet"]  # fmt: skip
     else:
-        argv = ["sweep", *FAST, "--out", "x.nc", "--report", "mnt/r.html"]
+        argv = ["sweep", *FAST, "--out", "x.nc", "--report", "mnt/r.html", "--quiet"]
     r = _in_mount_namespace(tmp_path, "size=64k", argv)
     assert_user_error(r.returncode, r.stderr, "mnt/", "No space left on device")
     assert r.stdout.split("@@")[1].split() == []  # no temporary, no lock
