@@ -43,7 +43,8 @@ def add_parser(subparsers):
         "--vehicle",
         default=None,
         metavar="NAME",
-        help="also list this vehicle's locations (name or TOML path) for `sweep --locations`",
+        help="also list this vehicle's locations (name or TOML path) for `sweep --locations` "
+        "(default: none)",
     )
     p.set_defaults(func=run)
     return p
