@@ -122,7 +122,9 @@ def index_table(ds):
     accelerations, Sperling Wz and N_MV — one column per direction, named
     ``NAME_DIRECTION`` and suffixed with the unit (``rms_z_m_s2``; none for
     dimensionless indices).  Spectra (frequency, band) are left out: they are in
-    the netCDF file.  Values are the Dataset's, unrounded.
+    the netCDF file.  Values are the Dataset's, unrounded (written so that they read
+    back exactly), but for ``speed_kmh``, rounded to 1e-9 km/h (``3.6 × 33.33… m/s``
+    is ``120.00000000000001``).
 
     Returns
     -------
@@ -135,7 +137,8 @@ def index_table(ds):
     locs = [str(x) for x in ds.location.values] if "location" in ds.dims else [""]
     n_loc = len(locs)
     cols: dict[str, np.ndarray] = {
-        "speed_kmh": np.repeat(np.asarray(ds.speed_kmh.values, float), n_loc),
+        # km/h = 3.6 m/s leaves 120.00000000000001: the speed as the user gave it (1e-9)
+        "speed_kmh": np.repeat(np.round(np.asarray(ds.speed_kmh.values, float), 9), n_loc),
         "location": np.tile(np.asarray(locs, dtype=object), n_speed),
     }
     for axis in ("x", "y", "z"):
