@@ -10,7 +10,9 @@ import shlex
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
+import xarray as xr
 
 from rideq.cli import build_parser, main
 
@@ -242,3 +244,33 @@ def test_unknown_parameter_set_is_one_line_naming_the_known_ones(argv, capsys, t
     assert code == 2 and len(err) == 1
     assert "bogus" in err[0] and "iso8041" in err[0] and "en12299-public-codes" in err[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_report_parameter_set_recomputes_the_comfort_of_the_saved_sweep(
+    tmp_path, monkeypatch, capsys
+):
+    """`report --parameter-set` gives the numbers `sweep --parameter-set` gives (the same
+    library computation), and they differ from the default set's."""
+    import rideq
+    import rideq.commands.report as report_command
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["--speeds", "200,300", "--fmax", "20", "--df", "0.1", "--quiet"]
+    assert main(["sweep", *argv, "--out", "a.nc"]) == 0
+    seen = {}
+    monkeypatch.setattr(report_command, "write_sweep_report",
+                        lambda ds, *a, **k: seen.setdefault("ds", ds))  # fmt: skip
+    assert main(["report", "a.nc", "--parameter-set", "iso8041", "--quiet"]) == 0
+    got = seen["ds"]
+    saved = xr.open_dataset(tmp_path / "a.nc")
+    want = rideq.sweep("shinkansen100", "german-low", speed_kmh=[200, 300],
+                       frequency=saved.frequency.values, parameter_set="iso8041")  # fmt: skip
+    np.testing.assert_allclose(got.weighted_rms, want.weighted_rms, rtol=1e-12)
+    np.testing.assert_allclose(got.n_mv, want.n_mv, rtol=1e-12)
+    assert got.weighted_rms.attrs["parameter_set_z"] == "iso8041"
+    assert saved.weighted_rms.attrs["parameter_set_z"] != "iso8041"
+    # Wb of ISO 8041 vs the EN analyzer-fit set: K 1.024 (ISO form) vs 0.4 (dc-normalised),
+    # Q5, Q6 differ: the vertical weighted r.m.s. is not the same number
+    z = {"direction": "z"}
+    assert not np.allclose(got.weighted_rms.sel(z), saved.weighted_rms.sel(z), rtol=1e-3)
+    np.testing.assert_array_equal(got.psd, saved.psd)  # the spectra are the saved ones
