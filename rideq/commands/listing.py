@@ -79,12 +79,15 @@ def run(args) -> int:
 
 def _vehicles() -> None:
     from ..vehicles import list_vehicles, load_vehicle
+    from .sweep import speed_range
 
     names = list_vehicles()
     w = max(map(len, names), default=0)
     for n in names:
         v = load_vehicle(n)
-        print(f"  {n:<{w}}  {v.title}  [{', '.join(v.directions)}]")
+        rng = speed_range(n)
+        speeds = f"; sweep {rng[0]:g}-{rng[1]:g} km/h" if rng else ""
+        print(f"  {n:<{w}}  {v.title}  [{', '.join(v.directions)}{speeds}]")
 
 
 def _tracks() -> None:
@@ -182,3 +185,10 @@ def _locations(name: str) -> None:
     for loc, (x, y, z) in v.resolve_locations(None).items():
         print(f"  {loc:<12} x = {x:8.3f}  y = {y:7.3f}  z = {z:7.3f}")
     print(f"  directions modelled: {', '.join(v.directions)}; any x [m] is also accepted")
+    from .sweep import speed_range
+
+    rng = speed_range(name)
+    if rng is not None:
+        print(f"speeds of `rideq sweep` without --speeds: {rng[0]:g}:{rng[1]:g}:{rng[2]:g} km/h")
+        if rng[3]:
+            print(f"  source: {rng[3]}")

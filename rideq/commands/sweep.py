@@ -25,6 +25,8 @@ __all__ = [
     "MAX_SPEEDS",
     "add_parameter_set",
     "check_parameter_set",
+    "speed_range",
+    "default_speeds",
 ]
 
 #: most speeds one ``rideq sweep`` accepts (use parameter studies for more)
@@ -57,6 +59,60 @@ def parse_speeds(text: str) -> np.ndarray:
     return vals
 
 
+#: the speeds of a vehicle file without a range [km/h] (:func:`rideq.sweep`'s default)
+FALLBACK_SPEEDS = "100:300:10"
+
+
+def speed_range(vehicle) -> tuple[float, float, float, str] | None:
+    """The default sweep speeds a vehicle's data file declares, or None.
+
+    Parameters
+    ----------
+    vehicle : a vehicle name or TOML path (as ``--vehicle``)
+
+    Returns
+    -------
+    (start, stop, step, source)
+        From the file's top-level ``speed_range_kmh = [start, stop]``,
+        ``speed_step_kmh`` and ``speed_range_source`` [km/h]; None if it has none.
+
+    Raises
+    ------
+    InputError
+        A range that is not two increasing positive speeds with a positive step.
+    """
+    from .._data import read_toml
+    from ..errors import InputError
+    from ..vehicles import load_vehicle
+
+    path = getattr(load_vehicle(vehicle), "path", None)
+    if path is None:
+        return None
+    doc = read_toml(path, "vehicle")
+    rng, step = doc.get("speed_range_kmh"), doc.get("speed_step_kmh", 10.0)
+    if rng is None:
+        return None
+    try:
+        lo, hi = (float(x) for x in rng)
+        step = float(step)
+    except (TypeError, ValueError):
+        lo = hi = step = float("nan")
+    if not (0 < lo < hi and step > 0 and np.isfinite([lo, hi, step]).all()):
+        raise InputError(
+            f"{path}: speed_range_kmh = {rng!r}, speed_step_kmh = {step!r}: need two "
+            "increasing positive speeds [km/h] and a positive step"
+        )
+    return lo, hi, step, str(doc.get("speed_range_source", ""))
+
+
+def default_speeds(vehicle) -> np.ndarray:
+    """The speeds of ``rideq sweep`` without ``--speeds`` [km/h]: the vehicle file's range
+    (:func:`speed_range`) or :data:`FALLBACK_SPEEDS`."""
+    rng = speed_range(vehicle)
+    text = FALLBACK_SPEEDS if rng is None else f"{rng[0]:g}:{rng[1]:g}:{rng[2]:g}"
+    return parse_speeds(text)
+
+
 def add_parser(subparsers):
     """Register ``sweep``; returns the parser."""
     ss = subparsers.add_parser(
@@ -72,7 +128,12 @@ def add_parser(subparsers):
     )
     ss.add_argument("--vehicle", default="shinkansen100", help="vehicle name or TOML path")
     ss.add_argument("--track", default="german-low", help="track spectrum name or path")
-    ss.add_argument("--speeds", default="100:300:10", help="km/h: start:stop:step or a,b,c")
+    ss.add_argument(
+        "--speeds",
+        default=None,
+        help="km/h: start:stop:step or a,b,c (default: the vehicle's range from its data "
+        "file, `rideq list vehicles`; 100:300:10 for a vehicle file without one)",
+    )
     ss.add_argument("--fmax", type=float, default=80.0, help="highest frequency [Hz]")
     ss.add_argument("--df", type=float, default=0.05, help="frequency step [Hz]")
     ss.add_argument(
@@ -128,7 +189,7 @@ def run(args) -> int:
     from .._validate import default_frequency
     from ..speedsweep import sweep
 
-    speeds = parse_speeds(args.speeds)
+    speeds = parse_speeds(args.speeds) if args.speeds is not None else default_speeds(args.vehicle)
     f = default_frequency(args.fmax, args.df)
     check_parameter_set(getattr(args, "parameter_set", None))
     locations = None
