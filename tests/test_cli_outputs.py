@@ -225,3 +225,22 @@ def test_the_scan_of_critical_speeds_is_its_own_stage(monkeypatch):
         critical_speed(load_vehicle("icf_gs"), grid)
     text = tty.getvalue()
     assert f"{grid.size}/{grid.size} speeds" in text and ": hunting scan" not in text
+
+
+def test_the_comfort_table_of_a_record(tmp_path, monkeypatch, capsys):
+    """The table for `rideq comfort --out x.csv` (refused above until the comfort
+    command writes through rideq.commands.outputs.write_dataset): one row per N_MV zone,
+    and for a vertical-only record N_MV = 6·a_ZP95^Wb (EN 12299:2009, the x and y terms
+    absent)."""
+    from rideq.commands.outputs import index_table
+
+    monkeypatch.chdir(tmp_path)
+    record = ROOT / "data" / "measured" / "floor_mode_aalrt_100.csv"
+    assert main(["comfort", str(record), "--out", "c.nc", "--quiet"]) == 0
+    ds = xr.open_dataset("c.nc")
+    df = index_table(ds)
+    assert len(df) == ds.sizes["zone"] and df.columns[0] == "zone_start_s"
+    assert {"rms_z_m_s2", "weighted_rms_z_m_s2", "p95_z_m_s2", "wz_z", "n_mv"} <= set(df.columns)
+    np.testing.assert_allclose(df.n_mv, 6.0 * df.p95_z_m_s2, rtol=1e-12)
+    np.testing.assert_allclose(df.n_mv_stationary, 6.0 * df.weighted_rms_z_m_s2, rtol=1e-12)
+    assert float(df.weighted_rms_z_m_s2[0]) == float(ds.weighted_rms.sel(direction="z"))

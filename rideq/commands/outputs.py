@@ -30,6 +30,7 @@ __all__ = [
     "output_format",
     "has_parquet",
     "index_table",
+    "table_rows",
     "write_dataset",
     "write_frame",
 ]
@@ -112,19 +113,38 @@ def _column_unit(units: str) -> str:
     return "_" + text.replace(" ", "_").replace("-", "").replace("/", "_").lower()
 
 
-def index_table(ds):
-    """The tidy table of a sweep's indices: one row per speed × location.
+def table_rows(ds) -> tuple[str, ...]:
+    """The dimensions a Dataset's table has one row per: ``(speed, location)`` for a
+    sweep, ``(zone,)`` for the comfort of a record (one row per N_MV zone), else none."""
+    if "speed" in ds.dims:
+        return tuple(d for d in ("speed", "location") if d in ds.dims)
+    return ("zone",) if "zone" in ds.dims else ()
+
+
+def _suffixed(name: str, units) -> str:
+    unit = _column_unit(units)
+    return name if not unit or name.lower().endswith(unit) else name + unit
+
+
+def index_table(ds, rows: tuple[str, ...] | None = None):
+    """The tidy table of a Dataset's indices: one row per speed × location (a sweep).
 
     Columns: ``speed_kmh``, ``location``, ``location_x_m`` (and ``_y_m``, ``_z_m``
-    where the sweep stores them), then every variable whose dimensions are
-    speed [× location] [× direction] — the per-speed flags (``stable``,
+    where the sweep stores them), then every variable whose dimensions are among
+    the rows' and ``direction`` — for a sweep the per-speed flags (``stable``,
     ``accurate``, …) repeated on each location, the r.m.s. and weighted r.m.s.
     accelerations, Sperling Wz and N_MV — one column per direction, named
     ``NAME_DIRECTION`` and suffixed with the unit (``rms_z_m_s2``; none for
-    dimensionless indices).  Spectra (frequency, band) are left out: they are in
-    the netCDF file.  Values are the Dataset's, unrounded (written so that they read
-    back exactly), but for ``speed_kmh``, rounded to 1e-9 km/h (``3.6 × 33.33… m/s``
-    is ``120.00000000000001``).
+    dimensionless indices).  Spectra (frequency, band) and series (blocks) are left
+    out: they are in the netCDF file.  Values are the Dataset's, unrounded (written so
+    that they read back exactly), but for ``speed_kmh``, rounded to 1e-9 km/h
+    (``3.6 × 33.33… m/s`` is ``120.00000000000001``).
+
+    Parameters
+    ----------
+    ds : the Dataset
+    rows : the dimensions of one row (default :func:`table_rows`: a comfort Dataset of
+        ``rideq comfort`` gets one row per N_MV zone, ``zone_start_s`` first)
 
     Returns
     -------
@@ -133,33 +153,40 @@ def index_table(ds):
     import numpy as np
     import pandas as pd
 
-    n_speed = ds.sizes["speed"]
-    locs = [str(x) for x in ds.location.values] if "location" in ds.dims else [""]
-    n_loc = len(locs)
-    cols: dict[str, np.ndarray] = {
-        # km/h = 3.6 m/s leaves 120.00000000000001: the speed as the user gave it (1e-9)
-        "speed_kmh": np.repeat(np.round(np.asarray(ds.speed_kmh.values, float), 9), n_loc),
-        "location": np.tile(np.asarray(locs, dtype=object), n_speed),
-    }
-    for axis in ("x", "y", "z"):
-        name = f"location_{axis}"
-        if name in ds.coords and ds[name].dims == ("location",):
-            cols[f"{name}_m"] = np.tile(np.asarray(ds[name].values, float), n_speed)
-    allowed = {"speed", "location", "direction"}
-    for name, var in ds.data_vars.items():
-        dims = var.dims
-        if not dims or dims[0] != "speed" or not set(dims) <= allowed:
+    rows = table_rows(ds) if rows is None else tuple(rows)
+    shape = tuple(ds.sizes[d] for d in rows)
+    grid = np.indices(shape).reshape(len(rows), -1) if rows else np.zeros((0, 1), int)
+    n = grid.shape[1]
+
+    def on_rows(var) -> np.ndarray:
+        """``var`` (dims among the rows') repeated onto the row grid."""
+        dims = [d for d in rows if d in var.dims]
+        values = np.asarray(var.transpose(*dims).values)
+        if not dims:
+            return np.repeat(values.reshape(1), n)
+        return values[tuple(grid[rows.index(d)] for d in dims)]
+
+    cols: dict[str, np.ndarray] = {}
+    for d in rows:  # what identifies a row
+        if d == "speed":  # km/h = 3.6 m/s leaves 120.00000000000001: as the user gave it
+            cols["speed_kmh"] = np.round(on_rows(ds.speed_kmh).astype(float), 9)
             continue
-        unit = _column_unit(var.attrs.get("units", ""))
-        v = var.transpose(*[d for d in ("speed", "location", "direction") if d in dims])
-        if "location" not in dims:
-            v = v.expand_dims(location=n_loc, axis=1)
-        values = np.asarray(v.values)
-        if "direction" in dims:
-            for j, d in enumerate(str(x) for x in ds.direction.values):
-                cols[f"{name}_{d}{unit}"] = values[:, :, j].reshape(-1)
+        if d in ds.coords:
+            cols[d] = on_rows(ds[d]).astype(str).astype(object)
+        for name, coord in ds.coords.items():
+            if coord.dims == (d,) and name != d:
+                cols[_suffixed(name, coord.attrs.get("units", ""))] = on_rows(coord)
+    allowed = set(rows) | {"direction"}
+    for name, var in ds.data_vars.items():
+        if not set(var.dims) <= allowed:  # spectra, bands, blocks: the netCDF file has them
+            continue
+        if "direction" in var.dims:
+            for d in (str(x) for x in ds.direction.values):
+                cols[_suffixed(f"{name}_{d}", var.attrs.get("units", ""))] = on_rows(
+                    var.sel(direction=d)
+                )
         else:
-            cols[f"{name}{unit}"] = values.reshape(-1)
+            cols[_suffixed(name, var.attrs.get("units", ""))] = on_rows(var)
     return pd.DataFrame(cols)
 
 
