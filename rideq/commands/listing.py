@@ -85,7 +85,7 @@ def _vehicles() -> None:
     w = max(map(len, names), default=0)
     for n in names:
         v = load_vehicle(n)
-        rng = speed_range(n)
+        rng = speed_range(v)
         speeds = f"; sweep {rng[0]:g}-{rng[1]:g} km/h" if rng else ""
         print(f"  {n:<{w}}  {v.title}  [{', '.join(v.directions)}{speeds}]")
 
@@ -187,7 +187,7 @@ def _locations(name: str) -> None:
     print(f"  directions modelled: {', '.join(v.directions)}; any x [m] is also accepted")
     from .sweep import speed_range
 
-    rng = speed_range(name)
+    rng = speed_range(v)
     if rng is not None:
         print(f"speeds of `rideq sweep` without --speeds: {rng[0]:g}:{rng[1]:g}:{rng[2]:g} km/h")
         if rng[3]:

@@ -68,7 +68,7 @@ def speed_range(vehicle) -> tuple[float, float, float, str] | None:
 
     Parameters
     ----------
-    vehicle : a vehicle name or TOML path (as ``--vehicle``)
+    vehicle : a vehicle name or TOML path (as ``--vehicle``), or a loaded Vehicle
 
     Returns
     -------
@@ -83,9 +83,10 @@ def speed_range(vehicle) -> tuple[float, float, float, str] | None:
     """
     from .._data import read_toml
     from ..errors import InputError
-    from ..vehicles import load_vehicle
+    from ..vehicles import Vehicle, load_vehicle
 
-    path = getattr(load_vehicle(vehicle), "path", None)
+    loaded = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
+    path = getattr(loaded, "path", None)
     if path is None:
         return None
     doc = read_toml(path, "vehicle")
