@@ -155,7 +155,9 @@ def test_list_without_argument_prints_every_section_under_its_heading(capsys):
 def test_list_effects_names_every_effect_of_the_library(capsys):
     sections = _sections(_list(capsys, "effects"))
     assert list(sections) == ["effects"]
-    from rideq.vehicles.effects import EFFECTS
+    from rideq.commands.listing import _effect_registry  # the one import of the effect module
+
+    EFFECTS = _effect_registry()
 
     assert _first_words(sections["effects"]) == list(EFFECTS)
     text = "\n".join(sections["effects"])
