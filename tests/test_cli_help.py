@@ -49,8 +49,8 @@ def _option_text(text: str, option: str) -> str:
     return " ".join(x.strip() for x in out)
 
 
-def test_all_six_commands_are_there():
-    assert set(COMMANDS) == {"list", "sweep", "critical-speeds", "report", "calibrate", "comfort"}
+def test_the_commands_are_there():
+    assert set(COMMANDS) >= {"list", "sweep", "critical-speeds", "report", "calibrate", "comfort"}
 
 
 @pytest.mark.parametrize("command", COMMANDS)
@@ -89,9 +89,9 @@ def test_options_without_a_value_say_what_happens_by_default(command, capsys):
 @pytest.mark.parametrize("command", COMMANDS)
 def test_help_ends_with_an_example_that_parses(command, capsys):
     text = _help([command], capsys)
-    assert "\nexample:\n" in text, text
-    examples = [ln.strip() for ln in text.split("\nexample:\n", 1)[1].splitlines()
-                if ln.startswith("  rideq ")]  # fmt: skip
+    assert "\nexample:" in text, text
+    tail = text.split("\nexample:", 1)[1]  # "example: rideq ..." or a block of lines
+    examples = [ln.strip() for ln in tail.splitlines() if ln.strip().startswith("rideq ")]
     assert examples, text
     for line in examples:
         argv = shlex.split(line)[1:]

@@ -21,8 +21,8 @@ class HelpFormatter(argparse.HelpFormatter):
 
     An option's help gets ``(default: X)`` unless its text already names the default
     or it has none (``None``, a flag that is off); text lines indented by two spaces
-    (the ``example:`` epilog of each command) are printed as they are, the rest is
-    wrapped to the terminal.
+    or starting with ``example`` (the epilog of each command) are printed as they are,
+    so that a command line is never broken; the rest is wrapped to the terminal.
     """
 
     def _get_help_string(self, action) -> str:
@@ -40,7 +40,7 @@ class HelpFormatter(argparse.HelpFormatter):
 
         out = []
         for line in text.splitlines():
-            if line.startswith("  ") or not line.strip():
+            if line.startswith(("  ", "example")) or not line.strip():  # command lines
                 out.append(indent + line)
             else:
                 out.append(
