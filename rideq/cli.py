@@ -99,6 +99,7 @@ def build_parser() -> argparse.ArgumentParser:
         if sc is not None and not sc.epilog:
             sc.epilog = example_epilog(EXAMPLES["comfort"])
     for name, sp in sub.choices.items():
+        sp.formatter_class = HelpFormatter  # one look: defaults shown, examples kept whole
         if name != "list":
             sp.add_argument("--force", action="store_true", help="replace existing output files")
         # SUPPRESS: a sub-command's unset --quiet leaves a global `rideq --quiet` in force
