@@ -65,6 +65,8 @@ FORMATS: dict[tuple[str, str], tuple[str, ...]] = {
     ("critical-speeds", "out"): _TABLE,
     ("critical-speeds", "scan_out"): (".csv", ".parquet"),
     ("comfort", "out"): (".nc",),
+    ("compare", "out"): (".csv",),
+    ("compare", "report"): _HTML,
     ("calibrate", "report"): _HTML,
     ("calibrate", "json"): (".json",),
 }
