@@ -32,6 +32,7 @@ from .commands import (  # noqa: E402
     HelpFormatter,
     UsageError,  # noqa: E402
     calibrate,
+    comfort,
     compare,
     critical_speeds,
     example_epilog,
@@ -42,7 +43,7 @@ from .commands import (  # noqa: E402
 from .commands.sweep import MAX_SPEEDS, parse_speeds  # noqa: E402, F401  (re-exported)
 
 #: the commands, one module each (rideq/commands/), in the order of ``rideq --help``
-COMMANDS = (listing, sweep, critical_speeds, report, compare, calibrate)
+COMMANDS = (listing, sweep, critical_speeds, comfort, report, compare, calibrate)
 
 QUIET_HELP = (
     "no progress: neither the bar (on a terminal) nor the line per long stage with its "
@@ -64,12 +65,6 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-#: the example of the commands registered outside rideq/commands/ (``comfort``)
-EXAMPLES = {
-    "comfort": "rideq comfort data/measured/floor_mode_aalrt_100.csv --out floor.nc",
-}
-
-
 def _version() -> str:
     from . import __version__
 
@@ -89,16 +84,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     for command in COMMANDS:  # one module per command, in rideq/commands/
         command.add_parser(sub)
-    try:
-        from .measure import comfort_command
-    except ImportError:  # comfort CLI not available
-        comfort_command = None
-    if comfort_command is not None and hasattr(comfort_command, "add_parser"):
-        sc = comfort_command.add_parser(sub)
-        if sc is not None and sc.get_default("func") is None:
-            sc.set_defaults(func=comfort_command.run)
-        if sc is not None and not sc.epilog:
-            sc.epilog = example_epilog(EXAMPLES["comfort"])
     for name, sp in sub.choices.items():
         sp.formatter_class = HelpFormatter  # one look: defaults shown, examples kept whole
         if name != "list":

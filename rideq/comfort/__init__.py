@@ -9,8 +9,8 @@ Modules: :mod:`~rideq.comfort.weighting` (W(f) and weighted r.m.s.),
 :mod:`~rideq.comfort.iso2631` (1978/1985 exposure boundaries, totals),
 :mod:`~rideq.comfort.sperling` (Wz), :mod:`~rideq.comfort.octave`
 (one-third-octave bands), :mod:`~rideq.comfort.timeseries` (measured series),
-and :mod:`~rideq.measure.comfort_command` (``rideq comfort``; in the
-measure layer, so that comfort stays a leaf).
+and, above every library layer, :mod:`~rideq.commands.comfort` (``rideq comfort``,
+so that comfort stays a leaf).
 
 Names are imported lazily (on first use), so that importing one submodule
 (e.g. for the command line) does not import them all (scipy.stats, scipy.fft);

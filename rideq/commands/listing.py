@@ -102,10 +102,8 @@ def _tracks() -> None:
 
 def _effect_registry() -> dict:
     """The effect library's registry, name → effect (the one import of the effect module)."""
-    try:
-        from ..effects import EFFECTS  # the effect library's own layer, rideq/effects/
-    except ImportError:  # before its move out of rideq/vehicles/ (delete after the merge)
-        from ..vehicles.effects import EFFECTS
+    from ..effects import EFFECTS  # the effect library's own layer, rideq/effects/
+
     return EFFECTS
 
 

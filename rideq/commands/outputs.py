@@ -57,14 +57,13 @@ _TABLE = (".csv", ".parquet", ".md", ".markdown", ".html", ".htm")
 _HTML = (".html", ".htm")
 
 #: (command, argparse destination) → the extensions that output option writes.
-#: ``comfort --out`` writes netCDF only: its writer is in rideq.measure.comfort_command.
 FORMATS: dict[tuple[str, str], tuple[str, ...]] = {
     ("sweep", "out"): _DATASET,
     ("sweep", "report"): _HTML,
     ("report", "out"): _HTML,
     ("critical-speeds", "out"): _TABLE,
     ("critical-speeds", "scan_out"): (".csv", ".parquet"),
-    ("comfort", "out"): (".nc",),
+    ("comfort", "out"): _DATASET,
     ("compare", "out"): (".csv",),
     ("compare", "report"): _HTML,
     ("calibrate", "report"): _HTML,

@@ -30,7 +30,7 @@ __all__ = [
 ]
 
 #: most speeds one ``rideq sweep`` accepts (use parameter studies for more)
-MAX_SPEEDS = 10_000
+from .._validate import MAX_SPEEDS  # noqa: E402  (the one speed limit, re-exported)
 
 
 def parse_speeds(text: str) -> np.ndarray:

@@ -11,7 +11,7 @@ import pytest
 import rideq
 import rideq.comfort as rc
 from rideq.errors import InputError
-from rideq.measure import comfort_command as command
+from rideq.commands import comfort as command
 
 
 def _parser():
@@ -80,6 +80,22 @@ def test_prints_indices_and_writes_dataset(tmp_path):
         assert replay.measurement == str(csv) and replay.out == str(out)
         assert replay.standard == "EN 12299" and replay.fmax == 80.0
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+def test_csv_output_is_a_table_of_the_same_numbers(tmp_path):
+    """Issue 25 item 9: ``comfort --out x.csv`` writes a tidy table (one row per N_MV
+    zone) with the numbers of the netCDF output, read back by pandas."""
+    import pandas as pd
+    import xarray as xr
+
+    csv = _measurement(tmp_path)
+    for name in ("c.nc", "c.csv"):
+        args = _parser().parse_args(["comfort", str(csv), "--out", str(tmp_path / name)])
+        assert args.func(args, stream=io.StringIO()) == 0
+    table = pd.read_csv(tmp_path / "c.csv")
+    with xr.open_dataset(tmp_path / "c.nc") as ds:
+        assert len(table) == ds.sizes.get("zone", 1)
+        assert table["n_mv"].iloc[0] == pytest.approx(float(ds["n_mv"][0]), rel=1e-12)
 
 
 def test_lateral_only_record_gives_wd_sperling_and_n_mv_y_only(tmp_path):

@@ -1,14 +1,12 @@
 """``rideq comfort MEAS.csv``: comfort indices of a measured time series.
 
-Registered by :mod:`rideq.cli` through :func:`add_parser`; :func:`run` prints
-the indices and optionally writes them as a netCDF Dataset (written to a
-temporary file in the target folder and renamed, so an error leaves no partial
-file).  Bad input raises :class:`rideq.errors.InputError`, which the CLI turns
-into one line on stderr and exit code 2.
-
-It lives in the measurement layer (it reads measurement files through
-:mod:`rideq.measure.io`) so that :mod:`rideq.comfort` stays a leaf that knows
-nothing of files.
+Thin, like every command: reads the record (:mod:`rideq.measure.io`), evaluates it
+(:func:`rideq.comfort.timeseries.evaluate_series`), prints the indices and optionally
+writes them by the extension of ``--out`` (:func:`rideq.commands.outputs.write_dataset`:
+``.nc`` the Dataset, ``.csv``/``.parquet`` one row per N_MV zone) through the output
+layer, so an error leaves no partial file.  Bad input raises
+:class:`rideq.errors.InputError`, which the CLI turns into one line on stderr and exit
+code 2.  :mod:`rideq.comfort` stays a leaf that knows nothing of files.
 """
 
 from __future__ import annotations
@@ -20,9 +18,9 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
-from rideq._fileio import atomic_write
-from rideq.comfort.weighting import STANDARDS, normalize_standard
-from rideq.errors import InputError
+from ..comfort.weighting import STANDARDS, normalize_standard
+from ..errors import InputError
+from . import example_epilog
 
 __all__ = ["add_parser", "run"]
 
@@ -35,6 +33,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description="Evaluate floor acceleration time series (CSV: time_s and any of az_m_s2, "
         "ay_m_s2, ax_m_s2, + optional TOML sidecar) with EN 12299, ISO 2631 and Sperling Wz; "
         "an index computed from fewer than three axes is labelled, e.g. 'N_MV (y only)'.",
+        epilog=example_epilog(
+            "rideq comfort data/measured/floor_mode_aalrt_100.csv --out floor.nc"
+        ),
     )
     p.add_argument("measurement", metavar="MEAS.csv", help="time-series CSV (docs/design.md §5)")
     p.add_argument(
@@ -44,7 +45,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="sidecar (default: MEAS.toml beside the CSV, if present)",
     )
     p.add_argument(
-        "--out", metavar="result.nc", default=None, help="write the results as a netCDF Dataset"
+        "--out",
+        metavar="result.nc",
+        default=None,
+        help="write the results: .nc the Dataset, .csv (or .parquet) one row per N_MV zone",
     )
     p.add_argument(
         "--standard",
@@ -67,13 +71,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.set_defaults(func=run)
     return p
-
-
-def _write_netcdf(ds, out: Path) -> None:
-    try:
-        atomic_write(out, lambda tmp: ds.to_netcdf(tmp))
-    except OSError as exc:
-        raise InputError(f"--out: cannot write {out} ({exc})") from None
 
 
 def _command_line(args: argparse.Namespace) -> str:
@@ -106,8 +103,9 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
     InputError
         Bad file, too short or too slowly sampled record, unknown standard.
     """
-    from rideq.comfort.timeseries import evaluate_series  # (scipy: not at CLI start-up)
-    from rideq.measure.io import read_time_series
+    from ..comfort.timeseries import evaluate_series  # (scipy: not at CLI start-up)
+    from ..measure.io import read_time_series
+    from .outputs import write_dataset
 
     out_stream = sys.stdout if stream is None else stream
     normalize_standard(args.standard)
@@ -135,6 +133,6 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
         ds.attrs["rideq_version"] = version
         now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
         ds.attrs["history"] = f"{now} rideq {version}: {_command_line(args)}"
-        _write_netcdf(ds, Path(args.out))
+        write_dataset(ds, Path(args.out))
         print(f"wrote {args.out}", file=out_stream)
     return 0
