@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..errors import InputError
+from . import example_epilog
 
 __all__ = ["add_parser", "run"]
 
@@ -27,15 +27,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
             "locations and directions: the worst value of each, the change B - A and where "
             "it is largest.  Speeds not certified in either sweep are not compared."
         ),
-        epilog="example: rideq compare base.nc softer.nc --out changes.csv --report changes.html",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        epilog=example_epilog(
+            "rideq compare base.nc softer.nc --out changes.csv --report changes.html"
+        ),
     )
     p.add_argument("a", metavar="A.nc", help="the reference sweep (netCDF from rideq sweep)")
     p.add_argument("b", metavar="B.nc", help="the sweep compared with it")
     p.add_argument(
         "--out",
         default=None,
-        help="tidy CSV table: one row per index, speed, "
+        help="tidy table (.csv, or .parquet with pyarrow): one row per index, speed, "
         "location and direction with both values and the change",
     )
     p.add_argument("--report", default=None, help="self-contained HTML page with figures")
@@ -43,27 +44,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return p
 
 
-def _check_suffix(path: str | None, option: str, suffixes: tuple[str, ...], what: str) -> None:
-    if path is not None and Path(path).suffix.lower() not in suffixes:
-        raise InputError(f"{option} {path}: the {what} is {suffixes[0]}; use a {suffixes[0]} name")
-
-
 def run(args) -> int:
     """Run ``compare``; returns the exit code (0)."""
-    from .._fileio import atomic_write
     from .._progress import task
     from ..analysis.compare import compare_sweeps
     from ..report.command import open_sweep
     from ..report.compare import compare_report, comparison_lines
+    from .outputs import FORMATS, write_frame
 
-    _check_suffix(args.out, "--out", (".csv",), "table")
-    _check_suffix(args.report, "--report", (".html", ".htm"), "report")
     a, b = open_sweep(args.a), open_sweep(args.b)
     table = compare_sweeps(a, b, names=(Path(args.a).name, Path(args.b).name))
     for line in comparison_lines(table):
         print(line)
     if args.out:
-        atomic_write(args.out, lambda tmp: table.to_csv(tmp, index=False))
+        write_frame(table, args.out, "--out", allowed=FORMATS[("compare", "out")])
     if args.report:
         with task("compare", "report"):
             compare_report(a, b, table, args.report)
