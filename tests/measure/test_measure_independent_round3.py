@@ -162,7 +162,7 @@ def _lengths(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", _lengths("two_effects"))
+@pytest.mark.parametrize("name", ["two_effects", "two_effects@300"])
 def test_two_effects_at_once_forward_selection(loop, name):
     """A 3300-kg box and rail joints every 25 m: both kept, in that order, each with
     its parameters; effect = effects[0]; the error after each step decreases."""
@@ -178,6 +178,28 @@ def test_two_effects_at_once_forward_selection(loop, name):
     steps = [e["error_after"]["log_spectral_db"] for e in d["effects"]]
     assert d["error_before"]["log_spectral_db"] > steps[0] > steps[1]
     assert d["goodness_of_fit"]["p_value"] >= 0.05
+
+
+@pytest.mark.slow
+def test_two_effects_on_a_short_record_are_candidates_not_a_claim(loop):
+    """60 s of the same record: the box is significant but does not explain the record
+    alone, and the joints on top of it (the right wavelength; the model with both is
+    consistent) do not pass the conservative selection criterion (ΔBIC -3.6 > -10) on
+    so short a record.  The honest answer is `unexplained` with both as candidates, in
+    order -- never an `effect` verdict with one of them, and never a wrong effect.
+    (A deviance-based criterion would keep the joints, but it also stacks flexible
+    effects on out-of-library records: ΔBIC -68 for a mass on top of a stiffness on the
+    wrong-sign sensor record; measured while choosing, not adopted.)"""
+    r = loop("two_effects@60")
+    assert r.verdict == "unexplained" and r.effect is None
+    first = r.candidates[0]
+    assert first.name == "suspended_mass" and first.delta_ic < -10
+    assert _rel(first.parameters["frequency_hz"], 7.7) < 0.10
+    assert _rel(first.parameters["mass_kg"], 3300) < 0.35
+    on_top = [c for c in r.candidates if [n for n, _ in c.chain] == ["suspended_mass"]]
+    best = min(on_top, key=lambda c: c.delta_ic)
+    assert best.name == "periodic_track" and _rel(best.parameters["wavelength_m"], 25.0) < 0.10
+    assert best.gof["p_value"] >= 0.05  # the two together are consistent
 
 
 @pytest.mark.slow
