@@ -3,6 +3,7 @@
 import argparse
 import datetime
 import io
+import re
 import shlex
 
 import numpy as np
@@ -10,8 +11,8 @@ import pytest
 
 import rideq
 import rideq.comfort as rc
-from rideq.errors import InputError
 from rideq.commands import comfort as command
+from rideq.errors import InputError
 
 
 def _parser():
@@ -176,3 +177,24 @@ def test_bad_input_raises_input_error_and_leaves_no_file(tmp_path, setup, extra,
         command.run(args, stream=io.StringIO())
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir() if p.suffix == ".tmp"] == []
+
+
+def test_report_shows_the_indices_of_a_lateral_only_record(tmp_path):
+    """Issue 25 item 10: ``comfort --report`` -- the indices the command prints, with N_MV
+    labelled by its axes, from a closed form (|Wd(1 Hz)| = 1.011, ISO 2631-1 Table 3)."""
+    from rideq.cli import main
+
+    fs, amp = 200.0, 0.25
+    t = np.arange(int(fs * 60.0)) / fs
+    csv = tmp_path / "lat.csv"
+    np.savetxt(csv, np.column_stack([t, amp * np.sin(2 * np.pi * t)]), delimiter=",",
+               comments="", header="time_s,ay_m_s2", fmt="%.9f")  # fmt: skip
+    assert main(["comfort", str(csv), "--report", str(tmp_path / "c.html"), "--quiet"]) == 0
+    html = (tmp_path / "c.html").read_text(encoding="utf-8")
+    assert "N_MV (y only), zone 1" in html and "missing" in html and "<img" in html
+    a_w = 1.011 * amp / np.sqrt(2)
+    shown = re.search(r"stationary r\.m\.s\.</td><td>([0-9.]+)</td>", html)
+    assert shown and float(shown.group(1)) == pytest.approx(6 * a_w, rel=5e-3)
+    bad = tmp_path / "c.txt"
+    assert main(["comfort", str(csv), "--report", str(bad), "--quiet"]) == 2
+    assert not bad.exists()

@@ -51,6 +51,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="write the results: .nc the Dataset, .csv (or .parquet) one row per N_MV zone",
     )
     p.add_argument(
+        "--report",
+        metavar="comfort.html",
+        default=None,
+        help="self-contained HTML report: indices, N_MV per zone, Cc(t), band r.m.s.",
+    )
+    p.add_argument(
         "--standard",
         default="EN 12299",
         help=f"standard of the weightings: {', '.join(STANDARDS)} (default EN 12299)",
@@ -84,6 +90,8 @@ def _command_line(args: argparse.Namespace) -> str:
     argv += ["--fmax", f"{getattr(args, 'fmax', 80.0):g}"]
     if args.out:
         argv += ["--out", str(args.out)]
+    if getattr(args, "report", None):
+        argv += ["--report", str(args.report)]
     return shlex.join(argv)
 
 
@@ -135,4 +143,9 @@ def run(args: argparse.Namespace, stream: TextIO | None = None) -> int:
         ds.attrs["history"] = f"{now} rideq {version}: {_command_line(args)}"
         write_dataset(ds, Path(args.out))
         print(f"wrote {args.out}", file=out_stream)
+    if getattr(args, "report", None):
+        from ..report.comfort import comfort_report
+
+        comfort_report(result, series.path.name, args.report)
+        print(f"wrote {args.report}", file=out_stream)
     return 0

@@ -64,6 +64,7 @@ FORMATS: dict[tuple[str, str], tuple[str, ...]] = {
     ("critical-speeds", "out"): _TABLE,
     ("critical-speeds", "scan_out"): (".csv", ".parquet"),
     ("comfort", "out"): _DATASET,
+    ("comfort", "report"): _HTML,
     ("compare", "out"): (".csv", ".parquet"),
     ("compare", "report"): _HTML,
     ("calibrate", "report"): _HTML,
