@@ -150,7 +150,7 @@ COMMANDS = {
     },
     "comfort": {
         "--meta": META, "--out": NC_OUT, "--standard": STANDARDS,
-        "--parameter-set": PARAM_SETS, "--fmax": FMAX,
+        "--parameter-set": PARAM_SETS, "--fmax": FMAX, "--report": HTML_OUT,
     },
     "calibrate": {
         "--meta": META, "--input": MEAS, "--json": JSON_OUT, "--report": HTML_OUT,
