@@ -13,7 +13,11 @@
   vehicle with one documented choice costs one scan per reading;
 * :func:`stability_by_choice` — the critical speed under every reading of a
   parameter that declares readings (:class:`rideq.vehicles.families.Param`
-  ``readings``: the family knows its ambiguous sources).
+  ``readings``: the family knows its ambiguous sources);
+* :func:`hunting_readings` — the hunting speed of every reading the figures and
+  tables show (the readings of :func:`stability_by_choice`, or the vehicle's
+  one scan), and :func:`stable_at`, a reading's stability at given speeds read
+  from its scan (no new eigen-analysis).
 
 The words the user reads are :mod:`rideq.report.stability`'s.
 """
@@ -35,6 +39,8 @@ __all__ = [
     "modelling_choices",
     "hunting_speed",
     "stability_by_choice",
+    "hunting_readings",
+    "stable_at",
 ]
 
 
@@ -250,7 +256,9 @@ def stability_by_choice(vehicle, speeds=None) -> list[dict]:
         ``source`` (from the family's declaration), ``value``, ``reading``,
         ``used`` (the vehicle's own value), ``speed_kmh`` [km/h] (NaN: no
         instability in the scan), ``frequency_hz`` [Hz], ``label``, ``scan_kmh``
-        (low, high) [km/h].  Empty for a vehicle without lateral dynamics or
+        (low, high) [km/h], ``scan_speeds_kmh`` and ``scan_damping`` (the scan's
+        speeds [km/h] and least damping ratio ζ_min [-] at each, for
+        :func:`stable_at`).  Empty for a vehicle without lateral dynamics or
         without such a parameter.
     """
     if "y" not in getattr(vehicle, "directions", ()):
@@ -262,17 +270,98 @@ def stability_by_choice(vehicle, speeds=None) -> list[dict]:
             veh = vehicle if value == used else vehicle.with_changes(**{name: value})
             cs = hunting_speed(veh, speeds)
             out.append(
-                {
-                    "parameter": name,
-                    "title": p.reading_title or p.description,
-                    "source": p.reading_source,
-                    "value": value,
-                    "reading": reading,
-                    "used": value == used,
-                    "speed_kmh": cs.speed_kmh if cs.found else float("nan"),
-                    "frequency_hz": cs.frequency if cs.found else float("nan"),
-                    "label": cs.label if cs.found else "",
-                    "scan_kmh": (float(cs.scan_speeds[0]) * 3.6, float(cs.scan_speeds[-1]) * 3.6),
-                }
+                _reading_result(
+                    cs,
+                    parameter=name,
+                    title=p.reading_title or p.description,
+                    source=p.reading_source,
+                    value=value,
+                    reading=reading,
+                    used=value == used,
+                )
             )
+    return out
+
+
+def _reading_result(cs, **fields) -> dict:
+    """The dict of one reading (:func:`stability_by_choice`) from its CriticalSpeed."""
+    return {
+        **fields,
+        "speed_kmh": cs.speed_kmh if cs.found else float("nan"),
+        "frequency_hz": cs.frequency if cs.found else float("nan"),
+        "label": cs.label if cs.found else "",
+        "scan_kmh": (float(cs.scan_speeds[0]) * 3.6, float(cs.scan_speeds[-1]) * 3.6),
+        "scan_speeds_kmh": tuple(float(v) * 3.6 for v in cs.scan_speeds),
+        "scan_damping": tuple(float(z) for z in cs.scan_damping),
+    }
+
+
+def hunting_readings(vehicle, speeds=None) -> list[dict]:
+    """The linear hunting speed of every reading a figure or table shows.
+
+    Parameters
+    ----------
+    vehicle : a :class:`~rideq.vehicles.Vehicle`
+    speeds : scan grid [m/s] (default that of :func:`rideq.analysis.critical_speed`)
+
+    Returns
+    -------
+    list of dict
+        :func:`stability_by_choice` when the vehicle has a documented modelling
+        choice; else one dict of the same keys for the vehicle as it is
+        (``parameter``, ``title``, ``source`` and ``reading`` empty, ``used``
+        True); empty for a vehicle without lateral dynamics (linear creep acts
+        in the lateral plane only: a vertical model never hunts).  The scans are
+        :func:`hunting_speed`'s, memoised: the report's critical-velocity table,
+        its figures and tables and the terminal note share them.
+    """
+    if "y" not in getattr(vehicle, "directions", ()):
+        return []
+    choices = stability_by_choice(vehicle, speeds)
+    if choices:
+        return choices
+    return [
+        _reading_result(
+            hunting_speed(vehicle, speeds),
+            parameter="",
+            title="",
+            source="",
+            value=None,
+            reading="",
+            used=True,
+        )
+    ]
+
+
+def stable_at(result: dict, speed_kmh) -> list[bool | None]:
+    """Whether a reading is linearly stable at each of ``speed_kmh`` [km/h], from its scan.
+
+    Parameters
+    ----------
+    result : one dict of :func:`stability_by_choice` / :func:`hunting_readings`
+    speed_kmh : speed or speeds [km/h]
+
+    Returns
+    -------
+    list of (bool or None)
+        True below the critical speed; False from the critical speed to the next
+        scan speed (where ζ_min is known to be ≤ 0) and beyond it where ζ_min,
+        interpolated linearly between the scan speeds, is ≤ 0 (a mode that
+        recovers counts as stable again at the scan's resolution); None outside
+        the scanned range.  No eigen-analysis is repeated.
+    """
+    grid = np.asarray(result["scan_speeds_kmh"], dtype=float)
+    zeta = np.asarray(result["scan_damping"], dtype=float)
+    crit = float(result["speed_kmh"])
+    out: list[bool | None] = []
+    for v in np.atleast_1d(np.asarray(speed_kmh, dtype=float)):
+        v = float(v)
+        if not grid[0] <= v <= grid[-1] * (1 + 1e-12):
+            out.append(None)
+        elif not np.isfinite(crit) or v < crit:
+            out.append(True)
+        else:
+            after = grid[grid > crit]
+            bracket_end = float(after[0]) if after.size else float(grid[-1])
+            out.append(bool(v > bracket_end and np.interp(v, grid, zeta) > 0))
     return out

@@ -5,7 +5,8 @@
 from the x, y and z floor accelerations; a vertical model has z only, so its
 "N_MV" is a partial index and says so).  :func:`sweep_table_text` formats the per-speed table
 ``rideq sweep`` prints: one wide table when it fits ``width`` characters, else
-one block per location.
+one block per location; when the vehicle declares a documented modelling choice
+(two readings of a source), one stability column per reading.
 """
 
 from __future__ import annotations
@@ -23,7 +24,55 @@ def _num(value: float, spec: str) -> str:
     return spec.format(value) if math.isfinite(value) else "nan"
 
 
-def sweep_table_text(ds: xr.Dataset, width: int = 100, flags=()) -> str:
+def _sweep_readings(ds: xr.Dataset) -> list[dict]:
+    """:func:`rideq.analysis.stability.hunting_readings` of the vehicle stored in the
+    sweep (memoised scans); empty if none is stored or it cannot be rebuilt."""
+    from .._stored import stored_vehicle
+    from ..analysis.stability import hunting_readings
+
+    try:
+        vehicle = stored_vehicle(ds.attrs)
+    except Exception:  # noqa: BLE001  (the table is printed even if the definition is not)
+        return []
+    return [] if vehicle is None else hunting_readings(vehicle)
+
+
+def _reading_columns(ds: xr.Dataset, readings) -> tuple[list[tuple[str, list]], list[str]]:
+    """(header, per-speed True/False/None) of every reading other than the file's, and
+    the footnote lines naming them (empty without a documented choice)."""
+    from ..analysis.stability import stable_at
+    from .figures import _short_reading
+
+    choice = [r for r in readings if r["parameter"]]
+    if not choice:
+        return [], []
+    names = [r["reading"] for r in choice]
+    kmh = ds.speed_kmh.values
+    cols = []
+    notes = []
+    for r in choice:
+        short = _short_reading(r["reading"], names)
+        if r["used"]:
+            notes.append(
+                f"stable: the sweep's own check, with {r['parameter']} = {r['reading']} "
+                "(the file's reading)"
+            )
+            continue
+        cols.append((short, stable_at(r, kmh)))
+        crit = float(r["speed_kmh"])
+        tail = (
+            f"linear hunting from {crit:.1f} km/h ({r['frequency_hz']:.2f} Hz, {r['label']})"
+            if math.isfinite(crit)
+            else f"no linear instability in {r['scan_kmh'][0]:.0f}-{r['scan_kmh'][1]:.0f} km/h"
+        )
+        notes.append(
+            f"{short}: stable with {r['parameter']} = {r['reading']}, from its hunting scan: "
+            + tail
+        )
+    return cols, notes
+
+
+def sweep_table_text(ds: xr.Dataset, width: int = 100, flags=(), readings=None) -> str:
     """The per-speed r.m.s., Sperling Wz and N_MV table of a sweep as text.
 
     Parameters
@@ -33,6 +82,12 @@ def sweep_table_text(ds: xr.Dataset, width: int = 100, flags=()) -> str:
         into one block per location
     flags : sequence of :class:`rideq.analysis.stability.Flag`; their one-letter
         marks are shown in a ``flags`` column on the rows they concern
+    readings : :func:`rideq.analysis.stability.hunting_readings` of the sweep's
+        vehicle (default: of the vehicle stored in ``ds``, memoised scans); with a
+        documented modelling choice, the ``stable`` column (the sweep's own check,
+        the file's reading) is followed by one column per other reading (True
+        below its linear hunting speed, :func:`~rideq.analysis.stability.stable_at`)
+        and a footnote naming the readings
 
     Returns
     -------
@@ -47,6 +102,7 @@ def sweep_table_text(ds: xr.Dataset, width: int = 100, flags=()) -> str:
     nlabel = n_mv_label(ds) if comfort else ""
     kmh = ds.speed_kmh.values
     stable = ds.stable.values.astype(bool)
+    extra, notes = _reading_columns(ds, _sweep_readings(ds) if readings is None else readings)
 
     def columns(sub_locs, prefix: bool):
         cols, getters = [], []
@@ -70,20 +126,24 @@ def sweep_table_text(ds: xr.Dataset, width: int = 100, flags=()) -> str:
             f"{'km/h':>7} "
             + " ".join(f"{c:>{n}}" for c, n in zip(cols, w, strict=True))
             + "  stable"
+            + "".join(f"  {h:<6}" for h, _ in extra)
             + ("  flags" if flags else "")
         ]
         for i, v in enumerate(kmh):
             cells = " ".join(f"{g(i):>{n}}" for g, n in zip(getters, w, strict=True))
+            other = "".join(
+                f"  {'n/a' if st[i] is None else str(st[i]):<{max(6, len(h))}}" for h, st in extra
+            )
             marks = "".join(fl.mark for fl in flags if fl.rows[i])
-            lines.append(f"{v:7.1f} {cells}  {bool(stable[i])!s:<6}  {marks}".rstrip())
+            lines.append(f"{v:7.1f} {cells}  {bool(stable[i])!s:<6}{other}  {marks}".rstrip())
         return lines
 
     cols, getters = columns(locs, prefix=True)
     wide = block(cols, getters)
     if max(len(s) for s in wide) <= width or len(locs) == 1:
-        return "\n".join(wide)
+        return "\n".join(wide + notes)
     out: list[str] = []
     for loc in locs:
         out.append(f"location {loc}:")
         out.extend(block(*columns([loc], prefix=False)))
-    return "\n".join(out)
+    return "\n".join(out + notes)

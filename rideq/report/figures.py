@@ -464,6 +464,100 @@ def _critical_marks(ax, table, d: str, vlo: float, vhi: float, fmax: float) -> l
     return handles
 
 
+# --------------------------------------------------------------------------- hunting marks
+#: Line styles of the hunting-speed lines, one per reading: the file's reading solid.
+_HUNTING_STYLES = ((0, (5, 2)), (0, (1, 1.5)), "-.", (0, (8, 2, 1, 2)))
+
+
+def _short_reading(reading: str, others: Sequence[str]) -> str:
+    """``"series (rail node under each wheel)"`` → ``"series"`` when that stays unique."""
+    short = str(reading).split(" (", 1)[0].strip()
+    clash = [o for o in others if str(o).split(" (", 1)[0].strip() == short]
+    return short if short and len(clash) == 1 else str(reading)
+
+
+def _hunting_entries(hunting: Sequence[dict]) -> list[dict]:
+    """The readings to mark, each once (the file's values appear once per parameter
+    with readings: kept once), with their drawing style, short name and legend text."""
+    from .stability import reading_result_text
+
+    seen_used = False
+    readings = [r["reading"] for r in hunting]
+    out = []
+    k = 0
+    for r in hunting:
+        if r["used"]:
+            if seen_used:
+                continue
+            seen_used = True
+        short = _short_reading(r["reading"], readings) if r["reading"] else ""
+        if r["used"]:
+            style = "-"
+            name = f"{r['reading']}, the file's reading" if r["reading"] else ""
+        else:
+            style = _HUNTING_STYLES[k % len(_HUNTING_STYLES)]
+            k += 1
+            name = str(r["reading"])
+        out.append(
+            {**r, "style": style, "short": short, "name": name, "words": reading_result_text(r)}
+        )
+    return out
+
+
+def _hunting_marks(
+    axes, hunting: Sequence[dict], vlo: float, vhi: float, label_ax, top: bool = True
+) -> list:
+    """The linear hunting speed of every reading as a red vertical line on each of
+    ``axes``, labelled with its speed (and reading) on ``label_ax`` (at its top, or
+    at its bottom if not ``top``).
+
+    ``hunting`` as :func:`rideq.analysis.stability.hunting_readings` returns it.  A
+    reading that does not hunt inside [vlo, vhi] km/h gets a legend entry without a
+    line saying so.  Lines carry ``gid="hunting"``; returns the legend handles (the
+    lines of ``label_ax``, then the entries without a line).
+    """
+    from matplotlib.lines import Line2D
+
+    drawn, absent = [], []
+    for e in _hunting_entries(hunting):
+        v = float(e["speed_kmh"])
+        tail = f": {e['name']}" if e["name"] else ""
+        if np.isfinite(v) and vlo <= v <= vhi:
+            label = f"hunting speed {v:.1f} km/h ({e['frequency_hz']:.2f} Hz){tail}"
+            for ax in axes:
+                ln = ax.axvline(
+                    v,
+                    color="r",
+                    lw=1.6,
+                    ls=e["style"],
+                    gid="hunting",
+                    label=label if ax is label_ax else "_hunting",
+                    zorder=5,
+                )
+                if ax is label_ax:
+                    drawn.append(ln)
+            label_ax.text(
+                v,
+                0.97 if top else 0.03,
+                f"hunting {v:.1f} km/h" + (f", {e['short']}" if e["short"] else ""),
+                transform=label_ax.get_xaxis_transform(),
+                rotation=90,
+                ha="right",
+                va="top" if top else "bottom",
+                color=_MODE_TEXT,
+                fontsize=MIN_FONT_PT,
+                bbox=_WHITE_BOX,
+                zorder=7,
+                gid="hunting",
+            )
+        else:
+            where = " (outside the plotted speeds)" if np.isfinite(v) else ""
+            words = e["words"] + where
+            label = f"{e['name']}: {words}" if e["name"] else words
+            absent.append(Line2D([], [], ls="none", label=label, gid="hunting"))
+    return drawn + absent
+
+
 def psd_map(
     ds: xr.Dataset,
     location: str | None = None,
@@ -475,6 +569,7 @@ def psd_map(
     decades: float = 5.0,
     orders: int = 5,
     fmin: float | None = None,
+    hunting: Sequence[dict] | None = None,
 ) -> Figure:
     """Map of the acceleration PSD over speed × frequency with filter and critical lines.
 
@@ -494,6 +589,10 @@ def psd_map(
         bending modes get equal room
     decades : colour range below the maximum [decades]
     orders : bogie-base zero lines drawn per family (the table's orders)
+    hunting : linear hunting speeds to mark, one red line per reading, as
+        :func:`rideq.analysis.stability.hunting_readings` returns them (memoised
+        scans; the report passes the ones it computed); default: the hunting row
+        of ``table``, if it has one
 
     Returns
     -------
@@ -507,8 +606,10 @@ def psd_map(
     antisymmetric modes have a node), w = 2 l_w, p = 2 l_b (seed 002 eq. 16).
     Vertical lines with circles mark the speeds of maximal bogie-base excitation
     of each carbody mode whose shape is in the map's direction, at its
-    frequency (seed 003 eq. 13); a red line the
-    hunting speed.  Grey cells have no input (frequencies outside the track
+    frequency (seed 003 eq. 13); red lines the linear
+    hunting speed of each reading of a documented modelling choice (solid: the
+    file's reading; a reading that does not hunt on the map is named in the
+    legend).  Grey cells have no input (frequencies outside the track
     spectrum's wavelength band at that speed) or an unstable speed.
     """
     loc = _location(ds, location)
@@ -544,7 +645,11 @@ def psd_map(
                 veh, speed_range_kmh=(vlo, vhi), hunting=False, orders=orders
             )
     if table is not None and len(table):
+        if hunting is not None:  # the readings' lines replace the table's hunting row
+            table = table[table.condition != "hunting"]
         handles += _critical_marks(ax, table, d, vlo, vhi, fmax)
+    if hunting:
+        handles += _hunting_marks([ax], hunting, vlo, vhi, ax, top=False)
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("frequency [Hz]")
     ax.set_title(
@@ -980,13 +1085,24 @@ def _plot_per_point(ax, da, kmh, locs, dirs, styles) -> None:
             )
 
 
-def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> Figure:
+def comfort_vs_speed(
+    ds: xr.Dataset,
+    locations: Sequence[str] | None = None,
+    *,
+    hunting: Sequence[dict] | None = None,
+) -> Figure:
     """N_MV, Sperling Wz and weighted r.m.s. against speed over their comfort-scale bands.
 
     Parameters
     ----------
     ds : sweep Dataset with the comfort variables (``n_mv``, ``wz``, ``weighted_rms``)
     locations : locations drawn (default all)
+    hunting : linear hunting speeds to mark, as
+        :func:`rideq.analysis.stability.hunting_readings` returns them (e.g.
+        ``hunting_readings(sweep_vehicle(ds)[0])``; memoised scans): one red
+        vertical line per reading on every panel, labelled with its speed on the
+        top one, the readings named in a legend under the figure (a reading
+        without hunting in the plotted speeds too); default none
 
     Returns
     -------
@@ -1058,7 +1174,26 @@ def comfort_vs_speed(ds: xr.Dataset, locations: Sequence[str] | None = None) -> 
         title_fontsize=8,
     )
     rows = -(-len(labels) // max(1, len(locs)))
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.022 * (rows + 1.5)))
+    bottom = 0.0
+    if hunting:
+        lo, hi = float(np.min(kmh)), float(np.max(kmh))
+        marks = _hunting_marks(axes, hunting, lo, hi, axes[0])
+        first = hunting[0]
+        fig.legend(
+            handles=marks,
+            loc="lower center",
+            fontsize=8,
+            frameon=False,
+            title="red: linear hunting speed"
+            + (
+                f", each reading of the {first['title']} ({first['parameter']})"
+                if first["parameter"]
+                else ""
+            ),
+            title_fontsize=8,
+        )
+        bottom = 0.022 * (len(marks) + 1.5)
+    fig.tight_layout(rect=(0, bottom, 1, 1 - 0.022 * (rows + 1.5)))
     return fig
 
 

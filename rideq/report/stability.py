@@ -22,6 +22,7 @@ __all__ = [
     "flag_lines",
     "choice_lines",
     "stability_note",
+    "reading_result_text",
 ]
 
 
@@ -109,7 +110,8 @@ def flag_lines(ds, vehicle=None) -> list[tuple[object, str]]:
     return [(fl, flag_text(fl)) for fl in sweep_flags(ds, vehicle)]
 
 
-def _result(r: dict) -> str:
+def reading_result_text(r: dict) -> str:
+    """The result of one reading in words: where it hunts, or that it does not in its scan."""
     if math.isfinite(r["speed_kmh"]):
         return f"hunts at {r['speed_kmh']:.1f} km/h ({r['frequency_hz']:.2f} Hz, {r['label']})"
     lo, hi = r["scan_kmh"]
@@ -133,7 +135,7 @@ def choice_lines(results: list[dict]) -> list[str]:
         finite = [v for v in speeds if math.isfinite(v)]
         agree = (not finite) or (len(finite) == len(speeds) and max(finite) <= 1.01 * min(finite))
         parts = "; ".join(
-            f"{r['reading']}{' [used]' if r['used'] else ''}: {_result(r)}" for r in rs
+            f"{r['reading']}{' [used]' if r['used'] else ''}: {reading_result_text(r)}" for r in rs
         )
         if agree:
             lines.append(f"Stability does not depend on the {title} ({param}): {parts}.")

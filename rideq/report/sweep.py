@@ -424,7 +424,7 @@ _MAP_MARKS = (  # legend label of psd_map (start) -> what the caption says of it
         "orange circles on orange lines: critical velocities (maximal bogie-base excitation) "
         "of the carbody modes, at the mode frequencies (dotted, labelled)",
     ),
-    ("hunting speed", "red: hunting speed"),
+    ("hunting speed", "red: linear hunting speed"),
 )
 
 
@@ -438,6 +438,28 @@ def psd_map_caption(fig, direction: str) -> str:
     legend = ax.get_legend()
     labels = [t.get_text() for t in legend.get_texts()] if legend is not None else []
     said = [text for key, text in _MAP_MARKS if any(lab.startswith(key) for lab in labels)]
+    # hunting lines (one per reading) are drawn; a reading that does not hunt inside
+    # the map has a legend entry without a line (any label not of the marks above)
+    drawn = [ln for ln in ax.get_lines() if ln.get_gid() == "hunting"]
+    absent = [lab for lab in labels if not any(lab.startswith(k) for k, _ in _MAP_MARKS)]
+    if absent or len(drawn) > 1:
+        said = [t for t in said if not t.startswith("red:")]
+        styles = [
+            w
+            for w, keep in (
+                ("solid: the file's reading", any(ln.get_linestyle() == "-" for ln in drawn)),
+                ("dashed: another reading", any(ln.get_linestyle() != "-" for ln in drawn)),
+            )
+            if keep
+        ]
+        if drawn:
+            said.append(
+                "red: linear hunting speed, one line per reading named in the legend ("
+                + "; ".join(styles)
+                + ")"
+            )
+        if absent:
+            said.append("a reading named in the legend without a line does not hunt on the map")
     word = {"z": "vertical", "y": "lateral", "x": "longitudinal"}.get(direction, direction)
     if not labels:
         said.append("no filter or mode marks (no vehicle definition to draw them from)")
@@ -468,14 +490,88 @@ def _img(name: str, uri: str, caption: str) -> str:
     )
 
 
-def _comfort_table(ds: xr.Dataset) -> str:
+def _short_names(readings: list[dict]) -> dict[str, str]:
+    """Reading → the name a table cell uses (``"series"`` for ``"series (rail node under
+    each wheel)"``, when that stays unique)."""
+    from .figures import _short_reading
+
+    names = [r["reading"] for r in readings]
+    return {n: _short_reading(n, names) for n in names}
+
+
+def stability_cells(ds: xr.Dataset, readings: list[dict]) -> tuple[list[str], str]:
+    """The stability of each speed of a sweep under every reading, in words.
+
+    Parameters
+    ----------
+    ds : sweep Dataset (``stable``: the sweep's own eigenvalue check, made with the
+        vehicle's reading)
+    readings : :func:`rideq.analysis.stability.hunting_readings` of the sweep's vehicle
+
+    Returns
+    -------
+    (cells, note)
+        One cell per speed, e.g. ``"stable (literal, the file's reading); unstable above
+        121.5 km/h with series"``, and the sentence naming the readings in full.  A
+        reading other than the file's is judged from its memoised hunting scan
+        (:func:`rideq.analysis.stability.stable_at`).  Without a documented choice
+        (one reading, or none): ``"stable"`` / ``"unstable"`` and an empty note.
+    """
+    from ..analysis.stability import stable_at
+
+    kmh = np.asarray(ds.speed_kmh.values, dtype=float)
+    own = np.asarray(ds.stable.values, dtype=bool)
+    choice = [r for r in readings if r["parameter"]]
+    if not choice:
+        return ["stable" if ok else "unstable" for ok in own], ""
+    short = _short_names(choice)
+    used = [r for r in choice if r["used"]][:1]
+    others = [r for r in choice if not r["used"]]
+    states = {id(r): stable_at(r, kmh) for r in others}
+    cells = []
+    for i, ok in enumerate(own):
+        parts = [
+            f"{'stable' if ok else 'UNSTABLE'} ({short[r['reading']]}, the file's reading)"
+            for r in used
+        ]
+        for r in others:
+            name, crit, st = short[r["reading"]], float(r["speed_kmh"]), states[id(r)][i]
+            if st is None:
+                parts.append(f"not scanned with {name}")
+            elif not math.isfinite(crit):
+                parts.append(f"stable with {name}")
+            elif st:
+                parts.append(f"stable with {name} (unstable above {crit:.1f} km/h)")
+            else:
+                parts.append(f"unstable above {crit:.1f} km/h with {name}")
+        cells.append("; ".join(parts))
+    by_param: dict[str, list[dict]] = {}
+    for r in choice:
+        by_param.setdefault(r["parameter"], []).append(r)
+    note = " ".join(
+        f"Stability under both readings of the {rs[0]['title']} ({p}; {rs[0]['source']}): "
+        + "; ".join(
+            f"{short[r['reading']]} = {r['reading']}"
+            + (" (the file's reading, the sweep's own check)" if r["used"] else "")
+            for r in rs
+        )
+        + "; a reading other than the file's is judged from its linear hunting scan "
+        "(unstable from its critical speed on)."
+        for p, rs in by_param.items()
+    )
+    return cells, note
+
+
+def _comfort_table(ds: xr.Dataset, readings: list[dict] | None = None) -> str:
+    """The comfort indices per speed; the stability column says every reading's result."""
     from ..comfort import comfort_label
     from .console import n_mv_label
 
     locs = [str(x) for x in ds.location.values]
     dirs = [str(x) for x in ds.direction.values]
     nl = n_mv_label(ds)
-    header = ["speed [km/h]", "stable"] + [f"{nl} {loc} [-]" for loc in locs]
+    cells, note = stability_cells(ds, list(readings or ()))
+    header = ["speed [km/h]", "stability"] + [f"{nl} {loc} [-]" for loc in locs]
     header += [f"Wz {loc} {d} [-]" for loc in locs for d in dirs] + [f"worst {nl}: scale"]
     rows = []
     for i, v in enumerate(ds.speed_kmh.values):
@@ -483,8 +579,8 @@ def _comfort_table(ds: xr.Dataset) -> str:
         wz = [float(ds.wz.values[i, j, k]) for j in range(len(locs)) for k in range(len(dirs))]
         finite = [x for x in n if math.isfinite(x)]
         label = comfort_label(max(finite)) if finite else "unstable"
-        rows.append([f"{v:g}", bool(ds.stable.values[i]), *n, *wz, label])
-    return _table(header, rows, "{:.3f}", cls="wide")
+        rows.append([f"{v:g}", cells[i], *n, *wz, label])
+    return (_para(note, "note") if note else "") + _table(header, rows, "{:.3f}", cls="wide")
 
 
 #: Columns of the critical-velocity table in the report: (column, header with unit, format).
@@ -644,8 +740,8 @@ def _third_octave_section(ds: xr.Dataset, worst: dict, exposures: Sequence[str])
 
 # --------------------------------------------------------------------------- report
 def _findings(ds, veh, trk, notes: list[str]):
-    """(critical-velocity table, worst case, warnings, results HTML) of a sweep: the
-    analyses the report leads with."""
+    """(critical-velocity table, worst case, warnings, results HTML, hunting speed of
+    every reading) of a sweep: the analyses the report leads with."""
     kmh = ds.speed_kmh.values
     table = None
     if veh is not None:
@@ -664,16 +760,17 @@ def _findings(ds, veh, trk, notes: list[str]):
         if flag in ds.variables:
             ok = ok & np.asarray(ds[flag].values, dtype=bool)
     worst = F.worst_case(ds) if ok.any() else None
-    choices = []
+    choices, readings = [], []
     if veh is not None:
-        from ..analysis.stability import stability_by_choice
+        from ..analysis.stability import hunting_readings, stability_by_choice
 
         choices = stability_by_choice(veh)
+        readings = hunting_readings(veh)  # = choices, or the table's one scan: no new scan
     warnings = notes + sweep_warnings(ds, veh, trk, table)
     results, choice_text = _results(ds, veh, worst, table, choices, 0)
     warnings += [ln for ln in choice_text if ln.startswith("Stability depends")]
     results, _ = _results(ds, veh, worst, table, choices, len(warnings))
-    return table, worst, warnings, results
+    return table, worst, warnings, results, readings
 
 
 def _check_report_args(ds, path, figures_dir, figure_format, psd_speeds_kmh) -> Path | None:
@@ -701,17 +798,21 @@ def _check_report_args(ds, path, figures_dir, figure_format, psd_speeds_kmh) -> 
 
 
 def _figure_sections(
-    ds, veh, worst, table, embed, psd_speeds_kmh, locations, fmax_map, exposures
+    ds, veh, worst, table, embed, psd_speeds_kmh, locations, fmax_map, exposures, readings=()
 ) -> dict[str, str]:
     """The HTML of the figure and table sections, by section title (``embed(name, fig,
-    caption)`` draws and embeds one figure)."""
+    caption)`` draws and embeds one figure; ``readings`` the hunting speed of every
+    reading, :func:`rideq.analysis.stability.hunting_readings`, drawn on the plots over
+    speed and worded in the comfort table)."""
     dirs = [str(d) for d in ds.direction.values]
     none = _para("No stable speed that passed its accuracy check: nothing to show.", "warn")
     maps = psds = iso = frf = comfort = third = comfort_tab = third_tab = modes = none
     if worst is not None:
         maps = ""
         for d in dirs:
-            fig = F.psd_map(ds, None, d, vehicle=veh, table=table, fmax=fmax_map)
+            fig = F.psd_map(
+                ds, None, d, vehicle=veh, table=table, fmax=fmax_map, hunting=readings or None
+            )
             maps += embed(f"psd_map_{d}", fig, psd_map_caption(fig, d))
         psds = embed(
             "psd_speeds",
@@ -750,13 +851,20 @@ def _figure_sections(
 
             comfort = embed(
                 "comfort",
-                F.comfort_vs_speed(ds, locations),
+                F.comfort_vs_speed(ds, locations, hunting=readings or None),
                 f"{n_mv_label(ds)} (EN 12299 formula, P95, one line per location) over the "
                 "EN 12299 N_MV scale bands, Sperling Wz over the Sperling scale bands, and the "
                 "per-axis weighted r.m.s. on its own axis (no scale: EN 12299 grades N_MV, "
-                "not an axis) against speed; grey: unstable speeds.",
+                "not an axis) against speed; grey: unstable speeds"
+                + (
+                    "; red: the linear hunting speed of each reading named under the figure "
+                    "(a reading that does not hunt in the plotted speeds is named without "
+                    "a line)."
+                    if readings
+                    else "."
+                ),
             )
-            comfort_tab = _comfort_table(ds)
+            comfort_tab = _comfort_table(ds, readings)
         else:
             comfort = comfort_tab = _para("The sweep has no comfort variables.", "warn")
         if "third_octave_rms" in ds:
@@ -835,7 +943,7 @@ def sweep_report(
     veh, notes = F.sweep_vehicle(ds, vehicle)
     trk, tnotes = _load_track(ds, track)
     notes += tnotes
-    table, worst, warnings, results = _findings(ds, veh, trk, notes)
+    table, worst, warnings, results, readings = _findings(ds, veh, trk, notes)
     from .._progress import report
 
     n_figures = len(ds.direction) + 5 + (veh is not None)  # + the modes figure
@@ -850,7 +958,7 @@ def sweep_report(
         return _img(name, figure_data_uri(fig), caption)
 
     fig_html = _figure_sections(
-        ds, veh, worst, table, embed, psd_speeds_kmh, locations, fmax_map, exposures
+        ds, veh, worst, table, embed, psd_speeds_kmh, locations, fmax_map, exposures, readings
     )
     warn_html = (
         "".join(f"<p class='warn'>{escape(w)}</p>" for w in warnings)
