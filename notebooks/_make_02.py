@@ -121,7 +121,10 @@ centre.
 code(r"""
 fig, ax = plt.subplots(figsize=(8, 4))
 for name, psd in spectra.items():
-    ax.semilogy(F, psd, lw=1.0, label=name)
+    ax.loglog(F, psd, lw=1.0, label=name)
+ticks = [5, 6, 7, 8, 9, 10, 12, 15]  # less than a decade: plain numbers on the log axis
+ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+ax.tick_params(axis="x", which="minor", labelbottom=False)
 ax.set(xlim=(5, 15), ylim=(1e-4, 0.5), xlabel="frequency [Hz]",
        ylabel="PSD [(m/s²)²/Hz]", title="carbody centre, 300 km/h, German low")
 ax.legend();

@@ -258,10 +258,11 @@ for col, (name, kmh) in enumerate((("icf_gs", 80), ("rajdhani", 130))):
         for trk, ls in (("german-low", "-"), ("indian", "--")):
             ds = runs[(name, trk)]
             for loc, c in (("front", "C0"), ("cg", "C1")):
-                ax.semilogy(f, ds.psd.isel(speed=0).sel(location=loc, direction=d), ls, color=c,
-                            lw=1, label=f"{loc}, {trk}")
+                p = ds.psd.isel(speed=0).sel(location=loc, direction=d)
+                ax.loglog(f, p.where(p > 0), ls, color=c, lw=1,  # no line down to 0 outside
+                          label=f"{loc}, {trk}")               # the track's band
         ax.set(title=f"{name} {kmh} km/h, {'vertical' if d == 'z' else 'lateral'}",
-               ylabel="PSD [(m/s²)²/Hz]", ylim=(1e-6, 1))
+               ylabel="PSD [(m/s²)²/Hz]", xlim=(0.1, 30), ylim=(1e-6, 1))
         ax.legend(fontsize=7)
 for ax in axes[1]:
     ax.set_xlabel("frequency [Hz]")
@@ -445,10 +446,13 @@ for ax, o in zip(axes, outs):
     rows.append({"output": o, "rms time domain": sim.rms(o), "rms frequency domain": rms_fd,
                  "ratio": sim.rms(o) / rms_fd,
                  "median Welch/PSD 0.5-20 Hz": np.median(pw[sel] / G(fw[sel]))})
-    ax.semilogy(fw, pw, lw=0.8, label="simulated (Welch)")
-    ax.semilogy(fg, G(fg), lw=0.8, label="frequency domain")
-    ax.set(xlim=(0, 20), ylim=(1e-6, 1), title=o, xlabel="frequency [Hz]")
+    ax.loglog(fw, pw, lw=0.8, label="simulated (Welch)")
+    g = G(fg)
+    ax.loglog(fg, np.where(g > 0, g, np.nan), lw=0.8, label="frequency domain")
+    ax.set(xlim=(0.1, 20), ylim=(1e-6, 1), title=o, xlabel="frequency [Hz]")
+axes[0].set_ylabel("PSD [(m/s²)²/Hz]")
 axes[0].legend(fontsize=8)
+fig.tight_layout()
 pd.DataFrame(rows).round(4)
 """)
 
@@ -471,7 +475,7 @@ for k in ("vertical", "cross_level", "alignment"):
     for i, mname in enumerate(("bend_z1", "torsion1", "bend_y1")):
         amp = np.abs(H[k][:, i])
         if amp.max() > 1e-12:
-            ax.semilogy(ff, amp, label=f"{mname} / {k}")
+            ax.loglog(ff, amp, label=f"{mname} / {k}")
 ax.set(xlabel="frequency [Hz]", ylabel="|modal coordinate| per unit input", ylim=(1e-5, 10))
 ax.legend(fontsize=7)
 ds_f = rideq.sweep(flex, "german-low", speed_kmh=[80], frequency=f, locations=["front"],

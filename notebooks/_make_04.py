@@ -145,8 +145,9 @@ print(f"flexural-mode peak at the centre: 180 km/h {peaks[0]:.4f}, 220 km/h {pea
       f"(m/s²)²/Hz, ratio {peaks[1] / peaks[0]:.1f}")
 fig, ax = plt.subplots(figsize=(8, 3.6))
 for i, kmh in enumerate((180, 220)):
-    ax.semilogy(f, centre.values[i], label=f"{kmh} km/h")
-ax.set(xlabel="frequency [Hz]", ylabel="PSD [(m/s²)²/Hz]", xlim=(0, 20), ylim=(1e-5, 1),
+    p = centre.values[i]
+    ax.loglog(f, np.where(p > 0, p, np.nan), label=f"{kmh} km/h")  # none outside the band
+ax.set(xlabel="frequency [Hz]", ylabel="PSD [(m/s²)²/Hz]", xlim=(0.3, 20), ylim=(1e-5, 1),
        title="diana_etr, carbody centre, German low")
 ax.legend();
 """)
