@@ -177,3 +177,43 @@ def test_cli_sweep_table_has_a_column_per_reading(icf, capsys, monkeypatch, tmp_
     assert sweep_table_text(icf["ds"]) == sweep_table_text(icf["ds"], readings=icf["readings"])
     plain = sweep_table_text(icf["ds"], readings=[])
     assert "series" not in plain
+
+
+def test_the_report_and_the_table_reuse_the_two_scans(icf, monkeypatch, tmp_path):
+    """One hunting scan per reading for the whole report and the terminal table: the
+    figures and tables read the memoised scans of rideq.analysis.stability."""
+    from rideq.analysis import eigen
+    from rideq.analysis import stability as st
+
+    calls = []
+    real = eigen.critical_speed
+
+    def counted(veh, speeds=None):
+        calls.append(veh.params["lateral_track"])
+        return real(veh, speeds)
+
+    monkeypatch.setattr(eigen, "critical_speed", counted)
+    monkeypatch.setattr(st, "_HUNTING", type(st._HUNTING)())
+    sweep_report(icf["ds"], None, tmp_path / "r.html")  # the vehicle stored in the sweep
+    sweep_table_text(icf["ds"])
+    assert sorted(calls) == [0, 1]
+
+
+def test_a_vehicle_without_a_documented_choice_gets_one_solid_line(icf, monkeypatch):
+    from rideq.analysis import stability as st
+
+    monkeypatch.setattr(st, "modelling_choices", lambda vehicle: [])
+    veh = icf["series_veh"]  # hunts at ~121.5 km/h, here as if it had no other reading
+    (r,) = hunting_readings(veh)
+    assert r["used"] and r["parameter"] == "" and r["speed_kmh"] == icf["series"]["speed_kmh"]
+    fig = F.comfort_vs_speed(icf["ds"], hunting=[r])
+    (line,) = _hunting_lines(fig.axes[0])
+    assert line.get_linestyle() == "-" and _onset_is_at(veh, float(line.get_xdata()[0]))
+    assert (
+        line.get_label() == f"hunting speed {r['speed_kmh']:.1f} km/h ({r['frequency_hz']:.2f} Hz)"
+    )
+    # no choice: the report's stability column is the sweep's own check, in words
+    from rideq.report.sweep import stability_cells
+
+    cells, note = stability_cells(icf["ds"], [r])
+    assert note == "" and set(cells) == {"stable"}  # the literal sweep is stable throughout
