@@ -41,7 +41,7 @@ def _reading_columns(ds: xr.Dataset, readings) -> tuple[list[tuple[str, list]], 
     """(header, per-speed True/False/None) of every reading other than the file's, and
     the footnote lines naming them (empty without a documented choice)."""
     from ..analysis.stability import stable_at
-    from .figures import _short_reading
+    from .stability import short_reading
 
     choice = [r for r in readings if r["parameter"]]
     if not choice:
@@ -51,7 +51,7 @@ def _reading_columns(ds: xr.Dataset, readings) -> tuple[list[tuple[str, list]], 
     cols = []
     notes = []
     for r in choice:
-        short = _short_reading(r["reading"], names)
+        short = short_reading(r["reading"], names)
         if r["used"]:
             notes.append(
                 f"stable: the sweep's own check, with {r['parameter']} = {r['reading']} "

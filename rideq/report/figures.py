@@ -10,6 +10,9 @@ with it; :func:`save_figure` writes it as PNG or SVG.
 * :func:`psd_at_speeds` — PSDs at chosen speeds and locations;
 * :func:`comfort_vs_speed` — N_MV, Sperling Wz and weighted r.m.s. against
   speed over the bands of their comfort scales;
+* both plots over speed mark, given ``hunting=``
+  (:func:`rideq.analysis.stability.hunting_readings`), the linear hunting speed
+  of each reading of a documented modelling choice as a labelled red line;
 * :func:`third_octave_at_speed` — one-third-octave r.m.s. against the ISO 2631
   (1985) exposure boundaries, by default at the worst speed (:func:`worst_case`).
 """
@@ -469,17 +472,10 @@ def _critical_marks(ax, table, d: str, vlo: float, vhi: float, fmax: float) -> l
 _HUNTING_STYLES = ((0, (5, 2)), (0, (1, 1.5)), "-.", (0, (8, 2, 1, 2)))
 
 
-def _short_reading(reading: str, others: Sequence[str]) -> str:
-    """``"series (rail node under each wheel)"`` → ``"series"`` when that stays unique."""
-    short = str(reading).split(" (", 1)[0].strip()
-    clash = [o for o in others if str(o).split(" (", 1)[0].strip() == short]
-    return short if short and len(clash) == 1 else str(reading)
-
-
 def _hunting_entries(hunting: Sequence[dict]) -> list[dict]:
     """The readings to mark, each once (the file's values appear once per parameter
     with readings: kept once), with their drawing style, short name and legend text."""
-    from .stability import reading_result_text
+    from .stability import reading_result_text, short_reading
 
     seen_used = False
     readings = [r["reading"] for r in hunting]
@@ -490,7 +486,7 @@ def _hunting_entries(hunting: Sequence[dict]) -> list[dict]:
             if seen_used:
                 continue
             seen_used = True
-        short = _short_reading(r["reading"], readings) if r["reading"] else ""
+        short = short_reading(r["reading"], readings) if r["reading"] else ""
         if r["used"]:
             style = "-"
             name = f"{r['reading']}, the file's reading" if r["reading"] else ""

@@ -5,12 +5,15 @@ data, the memoised hunting speed, stability under every documented reading); thi
 module only words them: :func:`flag_text` (one sentence per sweep flag),
 :func:`describe_instability` (which modes are unstable, and *hunting* only for a
 creep mode), :func:`choice_lines` and :func:`stability_note` (a result that
-hinges on a documented modelling choice, shown both ways).
+hinges on a documented modelling choice, shown both ways), :func:`reading_result_text`
+and :func:`short_reading` (one reading's result, and the short name a table cell or a
+figure label gives it).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -23,6 +26,7 @@ __all__ = [
     "choice_lines",
     "stability_note",
     "reading_result_text",
+    "short_reading",
 ]
 
 
@@ -116,6 +120,13 @@ def reading_result_text(r: dict) -> str:
         return f"hunts at {r['speed_kmh']:.1f} km/h ({r['frequency_hz']:.2f} Hz, {r['label']})"
     lo, hi = r["scan_kmh"]
     return f"no linear instability in {lo:.0f}–{hi:.0f} km/h"
+
+
+def short_reading(reading: str, others: Sequence[str]) -> str:
+    """``"series (rail node under each wheel)"`` → ``"series"`` when that stays unique."""
+    short = str(reading).split(" (", 1)[0].strip()
+    clash = [o for o in others if str(o).split(" (", 1)[0].strip() == short]
+    return short if short and len(clash) == 1 else str(reading)
 
 
 def choice_lines(results: list[dict]) -> list[str]:

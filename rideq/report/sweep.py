@@ -12,8 +12,13 @@ The page leads with its results (:data:`SECTIONS`, in this order):
    and critical-velocity lines; PSDs at chosen speeds (log axes over the
    response band, mode and filter frequencies marked); the PSD against the
    ISO 2631 (1985) boundaries; the carbody transmissibility; comfort indices
-   against speed; one-third-octave r.m.s. at the worst speed;
-4. **tables** — comfort per speed, one-third-octave bands, critical
+   against speed; one-third-octave r.m.s. at the worst speed; carbody mode
+   shapes and damping against speed.  The map and the comfort indices carry
+   the linear hunting speed of each reading of a documented modelling choice
+   (:func:`rideq.analysis.stability.hunting_readings`, the scans the Results
+   already ran);
+4. **tables** — comfort per speed (its stability column names every reading,
+   :func:`stability_cells`), one-third-octave bands, critical
    velocities, eigenvalues (overdamped roots as real roots with a time
    constant);
 5. **Vehicle**, **Track**, **Run** — parameters, sources, assumptions and the
@@ -42,7 +47,7 @@ if TYPE_CHECKING:
     from ..track import TrackSpectrum
     from ..vehicles import Vehicle
 
-__all__ = ["SECTIONS", "sweep_report", "sweep_warnings"]
+__all__ = ["SECTIONS", "stability_cells", "sweep_report", "sweep_warnings"]
 
 #: Section headings of the report, in order.
 SECTIONS = (
@@ -493,10 +498,10 @@ def _img(name: str, uri: str, caption: str) -> str:
 def _short_names(readings: list[dict]) -> dict[str, str]:
     """Reading → the name a table cell uses (``"series"`` for ``"series (rail node under
     each wheel)"``, when that stays unique)."""
-    from .figures import _short_reading
+    from .stability import short_reading
 
     names = [r["reading"] for r in readings]
-    return {n: _short_reading(n, names) for n in names}
+    return {n: short_reading(n, names) for n in names}
 
 
 def stability_cells(ds: xr.Dataset, readings: list[dict]) -> tuple[list[str], str]:
@@ -549,7 +554,8 @@ def stability_cells(ds: xr.Dataset, readings: list[dict]) -> tuple[list[str], st
     for r in choice:
         by_param.setdefault(r["parameter"], []).append(r)
     note = " ".join(
-        f"Stability under both readings of the {rs[0]['title']} ({p}; {rs[0]['source']}): "
+        f"Stability under {'both' if len(rs) == 2 else 'every'} reading"
+        f"{'s' if len(rs) > 1 else ''} of the {rs[0]['title']} ({p}; {rs[0]['source']}): "
         + "; ".join(
             f"{short[r['reading']]} = {r['reading']}"
             + (" (the file's reading, the sweep's own check)" if r["used"] else "")
