@@ -5,12 +5,15 @@ data, the memoised hunting speed, stability under every documented reading); thi
 module only words them: :func:`flag_text` (one sentence per sweep flag),
 :func:`describe_instability` (which modes are unstable, and *hunting* only for a
 creep mode), :func:`choice_lines` and :func:`stability_note` (a result that
-hinges on a documented modelling choice, shown both ways).
+hinges on a documented modelling choice, shown both ways), :func:`reading_result_text`
+and :func:`short_reading` (one reading's result, and the short name a table cell or a
+figure label gives it).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -22,6 +25,8 @@ __all__ = [
     "flag_lines",
     "choice_lines",
     "stability_note",
+    "reading_result_text",
+    "short_reading",
 ]
 
 
@@ -109,11 +114,19 @@ def flag_lines(ds, vehicle=None) -> list[tuple[object, str]]:
     return [(fl, flag_text(fl)) for fl in sweep_flags(ds, vehicle)]
 
 
-def _result(r: dict) -> str:
+def reading_result_text(r: dict) -> str:
+    """The result of one reading in words: where it hunts, or that it does not in its scan."""
     if math.isfinite(r["speed_kmh"]):
         return f"hunts at {r['speed_kmh']:.1f} km/h ({r['frequency_hz']:.2f} Hz, {r['label']})"
     lo, hi = r["scan_kmh"]
     return f"no linear instability in {lo:.0f}–{hi:.0f} km/h"
+
+
+def short_reading(reading: str, others: Sequence[str]) -> str:
+    """``"series (rail node under each wheel)"`` → ``"series"`` when that stays unique."""
+    short = str(reading).split(" (", 1)[0].strip()
+    clash = [o for o in others if str(o).split(" (", 1)[0].strip() == short]
+    return short if short and len(clash) == 1 else str(reading)
 
 
 def choice_lines(results: list[dict]) -> list[str]:
@@ -133,7 +146,7 @@ def choice_lines(results: list[dict]) -> list[str]:
         finite = [v for v in speeds if math.isfinite(v)]
         agree = (not finite) or (len(finite) == len(speeds) and max(finite) <= 1.01 * min(finite))
         parts = "; ".join(
-            f"{r['reading']}{' [used]' if r['used'] else ''}: {_result(r)}" for r in rs
+            f"{r['reading']}{' [used]' if r['used'] else ''}: {reading_result_text(r)}" for r in rs
         )
         if agree:
             lines.append(f"Stability does not depend on the {title} ({param}): {parts}.")
