@@ -554,6 +554,28 @@ def _hunting_marks(
     return drawn + absent
 
 
+def _map_marks(ax, veh, table, hunting, d: str, loc: str, span, fmax: float, orders: int):
+    """The PSD map's marks: filter fans, critical speeds, hunting lines; legend handles."""
+    vlo, vhi = span
+    handles = []
+    geo = veh.geometry() if veh is not None and veh.family.geometry is not None else None
+    if geo is not None and geo.bogie_distance > 0 and geo.wheelbase > 0:
+        handles += _filter_fans(ax, geo, vlo, vhi, fmax, loc, orders)
+        if table is None:
+            from ..analysis.critical import critical_velocity_table
+
+            table = critical_velocity_table(
+                veh, speed_range_kmh=(vlo, vhi), hunting=False, orders=orders
+            )
+    if table is not None and len(table):
+        if hunting is not None:  # the readings' lines replace the table's hunting row
+            table = table[table.condition != "hunting"]
+        handles += _critical_marks(ax, table, d, vlo, vhi, fmax)
+    if hunting:
+        handles += _hunting_marks([ax], hunting, vlo, vhi, ax, top=False)
+    return handles
+
+
 def psd_map(
     ds: xr.Dataset,
     location: str | None = None,
@@ -630,22 +652,7 @@ def psd_map(
     ax.set_xlim(vlo, vhi)
     ax.set_yscale("log")
     ax.set_ylim(float(f[sel][0]), float(f[sel][-1]))
-    handles = []
-    geo = veh.geometry() if veh is not None and veh.family.geometry is not None else None
-    if geo is not None and geo.bogie_distance > 0 and geo.wheelbase > 0:
-        handles += _filter_fans(ax, geo, vlo, vhi, fmax, loc, orders)
-        if table is None:
-            from ..analysis.critical import critical_velocity_table
-
-            table = critical_velocity_table(
-                veh, speed_range_kmh=(vlo, vhi), hunting=False, orders=orders
-            )
-    if table is not None and len(table):
-        if hunting is not None:  # the readings' lines replace the table's hunting row
-            table = table[table.condition != "hunting"]
-        handles += _critical_marks(ax, table, d, vlo, vhi, fmax)
-    if hunting:
-        handles += _hunting_marks([ax], hunting, vlo, vhi, ax, top=False)
+    handles = _map_marks(ax, veh, table, hunting, d, loc, (vlo, vhi), fmax, orders)
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("frequency [Hz]")
     ax.set_title(
@@ -1081,6 +1088,28 @@ def _plot_per_point(ax, da, kmh, locs, dirs, styles) -> None:
             )
 
 
+def _hunting_legend(fig, axes, hunting, kmh) -> float:
+    """Hunting lines on every panel of the comfort figure and their legend at the
+    bottom; the height [figure fraction] the legend takes."""
+    lo, hi = float(np.min(kmh)), float(np.max(kmh))
+    marks = _hunting_marks(axes, hunting, lo, hi, axes[0])
+    first = hunting[0]
+    fig.legend(
+        handles=marks,
+        loc="lower center",
+        fontsize=8,
+        frameon=False,
+        title="red: linear hunting speed"
+        + (
+            f", each reading of the {first['title']} ({first['parameter']})"
+            if first["parameter"]
+            else ""
+        ),
+        title_fontsize=8,
+    )
+    return 0.022 * (len(marks) + 1.5)
+
+
 def comfort_vs_speed(
     ds: xr.Dataset,
     locations: Sequence[str] | None = None,
@@ -1170,25 +1199,7 @@ def comfort_vs_speed(
         title_fontsize=8,
     )
     rows = -(-len(labels) // max(1, len(locs)))
-    bottom = 0.0
-    if hunting:
-        lo, hi = float(np.min(kmh)), float(np.max(kmh))
-        marks = _hunting_marks(axes, hunting, lo, hi, axes[0])
-        first = hunting[0]
-        fig.legend(
-            handles=marks,
-            loc="lower center",
-            fontsize=8,
-            frameon=False,
-            title="red: linear hunting speed"
-            + (
-                f", each reading of the {first['title']} ({first['parameter']})"
-                if first["parameter"]
-                else ""
-            ),
-            title_fontsize=8,
-        )
-        bottom = 0.022 * (len(marks) + 1.5)
+    bottom = _hunting_legend(fig, axes, hunting, kmh) if hunting else 0.0
     fig.tight_layout(rect=(0, bottom, 1, 1 - 0.022 * (rows + 1.5)))
     return fig
 
