@@ -111,12 +111,16 @@ def line_statistics(
     window: str = "hann",
     lines=None,
     span_bins: int | None = 32,
+    max_lag: int | None = None,
 ) -> LineStatistics:
     """Expected estimate, effective dof and next-two-line correlations per Welch line.
 
     Parameters
     ----------
-    f : uniform grid 0, h, 2h, … [Hz] (h = fs/(q·nperseg) for a whole q ≥ 1)
+    f : uniform grid 0, h, 2h, … [Hz], h = fs/(q·nperseg) for a whole q with
+        q·nperseg ≥ max_lag·S + nperseg: a PSD sampled every h is that of a
+        process of period fs/h samples, which must exceed the span of the
+        segments correlated (h ≲ 1/record length for all lags)
     psd : the process's one-sided PSD G on ``f`` [unit²/Hz]; zero beyond the grid
         (a discrete-time PSD: aliasing, if any, already folded in)
     fs : sample rate [Hz]
@@ -129,6 +133,9 @@ def line_statistics(
     span_bins : the integrals run over ±``span_bins`` bins around each line
         (the kernel product decays as Δ⁻⁶ in power for Hann); None for the whole
         period [−fs/2, fs/2), exact for any spectrum
+    max_lag : largest segment lag |a − b| included (default K − 1, all); lags whose
+        segments do not overlap contribute only where the spectrum is narrower
+        than a line (e.g. ⌈N/S⌉ is exact for a locally white spectrum)
 
     Returns
     -------
@@ -155,6 +162,12 @@ def line_statistics(
     if np.max(np.abs(np.diff(f) - h)) > 1e-6 * h:
         raise ValueError("f must be uniform")
     n_half = N // 2
+    lag_max = K - 1 if max_lag is None else min(int(max_lag), K - 1)
+    if q * N < lag_max * step + N:
+        raise ValueError(
+            f"grid step {h:g} Hz too coarse for lags up to {lag_max} segments: "
+            f"need fs/h ≥ {lag_max * step + N} samples (q ≥ {(lag_max * step + N) / N:g})"
+        )
     if span_bins is None:  # one whole period of grid points
         offs = np.arange(-(N * q // 2), N * q - N * q // 2)
     else:
@@ -177,7 +190,7 @@ def line_statistics(
         return np.where(inside, s2h[np.minimum(idx, G.size - 1)], 0.0)
 
     W0 = window_transform(offs * h, N, fs, window)
-    lags = np.arange(-(K - 1), K)
+    lags = np.arange(-lag_max, lag_max + 1)
     # e^{i2πν dS/fs}: the factor e^{i2π f_k dS/fs} has unit modulus and drops out of |C_d|²
     E = np.exp(2j * np.pi * np.multiply.outer(offs * h, lags) * step / fs)
     weight = (K - np.abs(lags)) / K**2
@@ -197,7 +210,7 @@ def line_statistics(
         C = (a * Wl[None, :]) @ E
         P = (a * Wimg) @ E
         c = (np.abs(C) ** 2 + np.abs(P) ** 2) @ weight * scale(kk) * scale(kk + j)
-        mean = (C[:, K - 1].real * scale(kk)) if j == 0 else None
+        mean = (C[:, lag_max].real * scale(kk)) if j == 0 else None
         return c, mean
 
     var, mean = cov(k, 0)
