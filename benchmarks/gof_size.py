@@ -19,6 +19,10 @@ noise made here with numpy, the test's size at 5 % for
 * ``dB-LS+0.5`` — the same with the 0.5-dB allowance (as shipped, default);
 * ``ML``       — the same three nuisances re-fitted by minimising the deviance
   itself (the Gamma maximum-likelihood fit the "− 1 per parameter" assumes);
+* ``ML, 2/par`` — ML, the expected deviance lowered by 1 + 2(ρ₁ + ρ₂) ≈ 2.0 per
+  fitted parameter instead of 1: the lines are correlated, so a parameter that
+  moves many adjacent lines together absorbs that much deviance (the score's
+  variance is 1 + 2Σρ_j times its nominal information);
 * ``ML exact`` — ML, with the per-line dof and line correlations of the fitted
   model PSD (rideq.measure.linestats) instead of the white-noise values;
 
@@ -45,7 +49,7 @@ import rideq  # noqa: E402
 from rideq.excitation import track_response  # noqa: E402
 from rideq.measure.calibrate import calibrate  # noqa: E402
 from rideq.measure.estimate import welch  # noqa: E402
-from rideq.measure.linestats import line_statistics  # noqa: E402
+from rideq.measure.linestats import line_statistics, white_line_correlation  # noqa: E402
 from rideq.measure.residual import LINE_CORRELATION, MeasuredSpectrum  # noqa: E402
 
 FS, SEG, V_KMH, X = 100.0, 8.0, 300.0, 3.0
@@ -103,10 +107,20 @@ def model_grid(veh, trk, f_top, q):
     return fg, G
 
 
+def generator_filter(f):
+    """Power gain of what independent.record does to the vehicle's response and the
+    model does not [-]: lsim's first-order hold of the input sampled at 4·fs
+    (sinc⁴(f/4fs)), the linear interpolation of the profile on its grid of
+    V/(8fs) (sinc⁴(f/8fs)) and the 8th-order Butterworth at 0.4·fs."""
+    fsim = 4 * FS
+    return np.sinc(f / fsim) ** 4 * np.sinc(f / (2 * fsim)) ** 4 / (1 + (f / (0.4 * FS)) ** 16)
+
+
 def null_records(veh, trk, T, seeds, grid):
     """Per record the variants' (D, mean, sd, p) and the ratio to the exact expectation."""
     fg, G = grid
-    out = {k: [] for k in ("true", "dB-LS", "dB-LS+0.5", "ML", "ML exact", "dB-LS exact")}
+    names = ("true", "dB-LS", "dB-LS+0.5", "ML", "ML, 2/par", "ML exact", "dB-LS exact")
+    out = {k: [] for k in names}
     ratios, nuis = [], []
     for seed in seeds:
         _, y, _ = record(veh, V_KMH, X, fs=FS, seed=seed, duration=T)
@@ -133,6 +147,8 @@ def null_records(veh, trk, T, seeds, grid):
             S, B, nu, x, np.array([math.log(b.level), b.slope, math.log(b.noise)]), 9 / 3.0103
         )
         out["ML"].append(deviance_test(S, mu_ml, nu, 3))
+        per_par = 1 + 2 * sum(white_line_correlation(est.segments))
+        out["ML, 2/par"].append(deviance_test(S, mu_ml, nu, 3 * per_par))
         # exact per-line statistics of the fitted model PSD c·e^{βx(f)}·G + N
         for name, (c, beta, n0) in (
             ("ML exact", (math.exp(u[0]), u[1], math.exp(u[2]))),
@@ -147,7 +163,8 @@ def null_records(veh, trk, T, seeds, grid):
             out[name].append(deviance_test(S, mu, st.dof, 3, st.rho))
         ratios.append(S / (B + NOISE_TRUE))
         nuis.append((b.noise / NOISE_TRUE, math.exp(u[2]) / NOISE_TRUE))
-    return f, {k: np.array(v) for k, v in out.items()}, np.array(ratios), np.array(nuis)
+    res = {k: np.array(v) for k, v in out.items()}
+    return f, B, res, np.array(ratios), np.array(nuis)
 
 
 def gaussian_noise(kind, T, reps, grid, seed=7):
@@ -214,7 +231,7 @@ def main() -> None:
     sysres = []
     for T in (float(t) for t in a.durations.split(",")):
         seeds = range(a.first_seed, a.first_seed + a.seeds)
-        f, res, ratios, nuis = null_records(veh, trk, T, seeds, grid)
+        f, B, res, ratios, nuis = null_records(veh, trk, T, seeds, grid)
         text += summary([(f"{T:.0f} s, {k}", v) for k, v in res.items()])
         sysres.append((T, ratios))
         text.append(
@@ -227,14 +244,21 @@ def main() -> None:
     # systematic generator-vs-model residual: records pooled, in octave bands
     R = np.concatenate([r for _, r in sysres])
     text += ["", "## Systematic residual, generator / (model + true noise)", ""]
-    text += ["| band [Hz] | mean ratio [dB] | SE [dB] |", "|---|---|---|"]
+    text += [
+        "| band [Hz] | mean ratio [dB] | SE [dB] | predicted: input hold, profile "
+        "interpolation, anti-alias filter [dB] |",
+        "|---|---|---|---|",
+    ]
+    hold = generator_filter(f)
+    pred = (B * hold + NOISE_TRUE) / (B + NOISE_TRUE)
     edges = [1.07, 2, 4, 8, 12, 16, 20.01]
     for lo, hi in zip(edges[:-1], edges[1:], strict=True):
         sel = (f >= lo) & (f < hi)
         per_rec = R[:, sel].mean(1)
         text.append(
             f"| {lo:g}-{min(hi, 20):g} | {10 * np.log10(per_rec.mean()):+.3f} | "
-            f"{4.343 * per_rec.std() / per_rec.mean() / math.sqrt(per_rec.size):.3f} |"
+            f"{4.343 * per_rec.std() / per_rec.mean() / math.sqrt(per_rec.size):.3f} | "
+            f"{10 * np.log10(np.mean(pred[sel])):+.3f} |"
         )
     z = (R.mean(0) - 1) / (R.std(0) / math.sqrt(R.shape[0]))
     text.append(
