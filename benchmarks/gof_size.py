@@ -50,7 +50,11 @@ from rideq.excitation import track_response  # noqa: E402
 from rideq.measure.calibrate import calibrate  # noqa: E402
 from rideq.measure.estimate import welch  # noqa: E402
 from rideq.measure.linestats import line_statistics, white_line_correlation  # noqa: E402
-from rideq.measure.residual import LINE_CORRELATION, MeasuredSpectrum  # noqa: E402
+from rideq.measure.residual import (  # noqa: E402
+    LINE_CORRELATION,
+    MeasuredSpectrum,
+    octave_weights,
+)
 
 FS, SEG, V_KMH, X = 100.0, 8.0, 300.0, 3.0
 NOISE_TRUE = 2 * 0.004**2 / (FS * 4)  # independent.record: 0.004 r.m.s. at 4·fs, one-sided
@@ -195,6 +199,73 @@ def gaussian_noise(kind, T, reps, grid, seed=7):
     return {k: np.array(v) for k, v in res.items()}, st
 
 
+#: Records of the round-3 suite (tests/measure/test_measure_independent_round3.py,
+#: seed 3) whose verdict rests on the test: (label, record options, true x, declared
+#: x, declared speed [km/h], duration [s]).
+SUITE = (
+    ("null", {}, 3.0, 3.0, 300.0, 60.0),
+    ("null", {}, 3.0, 3.0, 300.0, 100.0),
+    (
+        "end_forces",
+        {"forces": dict(points=[12.25, -12.25], rms=[100.0, 100.0])},
+        3.0,
+        3.0,
+        300.0,
+        100.0,
+    ),
+    (
+        "end_forces",
+        {"forces": dict(points=[12.25, -12.25], rms=[100.0, 100.0])},
+        3.0,
+        3.0,
+        300.0,
+        300.0,
+    ),
+    ("sensor_sign", {}, -5.0, 5.0, 300.0, 100.0),
+    ("sensor_sign", {}, -5.0, 5.0, 300.0, 300.0),
+    ("speed_5pc", {}, 3.0, 3.0, 315.0, 100.0),
+)
+
+
+def suite_records(veh, trk):
+    """Full calibration (default options) of the SUITE records; the final model's
+    p-value as shipped (dB-LS nuisances, 0.5 dB) and with the nuisances re-fitted by
+    deviance minimisation, 2 per fitted parameter, no allowance."""
+    from rideq.measure.artefacts import clean_estimate
+
+    rows = [
+        "| record | length [s] | verdict (shipped) | final model | p shipped | "
+        "p dB-LS, no allowance | p ML, 2/par, no allowance |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for label, kw, x_true, x_decl, v_decl, T in SUITE:
+        _, y, _ = record(veh, V_KMH, x_true, fs=FS, seed=3, duration=T, **kw)
+        est, arts = clean_estimate(y, FS, SEG)
+        m = MeasuredSpectrum(est, v_decl / 3.6, (x_decl, 0.0, None), meta={"artefacts": arts})
+        r = calibrate([m], veh, trk)
+        ch = r.chosen
+        sp = r.spectra[0]
+        f, S, after = sp["frequency"], sp["measured"], sp["after"]
+        nu = np.interp(f, est.frequency, est.dof)  # the kept lines (artefacts out)
+        lnO = np.log(2 * np.pi * f / m.speed)
+        w = octave_weights(f, est.resolution)
+        x = lnO - float(np.sum(w * lnO) / np.sum(w))
+        M = (after - ch.noise) / (ch.level * np.exp(ch.slope * x))  # the chain's model
+        p0 = deviance_test(S, after, nu, ch.n_params)[3]
+        mu, _ = ml_nuisance(
+            S, M, nu, x, np.array([math.log(ch.level), ch.slope, math.log(ch.noise)]), 9 / 3.0103
+        )
+        per_par = 1 + 2 * sum(white_line_correlation(est.segments))
+        p1 = deviance_test(S, mu, nu, ch.n_params * per_par)[3]
+        chain = "+".join(n for n, _ in ch.effects) or "none"
+        rows.append(
+            f"| {label} | {T:.0f} | {r.verdict} | {chain} | {r.gof['p_value']:.3g} | "
+            f"{p0:.3g} | {p1:.3g} |"
+        )
+        print(rows[-1], flush=True)
+    return rows
+
+
 def summary(rows):
     """Markdown rows: size at 5 % (binomial SE), mean/sd of D against the formula."""
     lines = []
@@ -218,6 +289,7 @@ def main() -> None:
     ap.add_argument("--durations", default="60,100,300")
     ap.add_argument("--noise-reps", type=int, default=300)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--suite", action="store_true", help="also the round-3 suite records")
     a = ap.parse_args()
     t0 = time.perf_counter()
     veh, trk = rideq.load_vehicle("shinkansen100"), rideq.load_track("german-low")
@@ -227,53 +299,59 @@ def main() -> None:
         "| KS p (uniform) |",
         "|---|---|---|---|---|---|",
     ]
-    text = ["## Null records (independent generator)", "", *head]
-    sysres = []
-    for T in (float(t) for t in a.durations.split(",")):
-        seeds = range(a.first_seed, a.first_seed + a.seeds)
-        f, B, res, ratios, nuis = null_records(veh, trk, T, seeds, grid)
-        text += summary([(f"{T:.0f} s, {k}", v) for k, v in res.items()])
-        sysres.append((T, ratios))
+    text = []
+    if a.seeds > 0:
+        text += ["## Null records (independent generator)", "", *head]
+        sysres = []
+        for T in (float(t) for t in a.durations.split(",")):
+            seeds = range(a.first_seed, a.first_seed + a.seeds)
+            f, B, res, ratios, nuis = null_records(veh, trk, T, seeds, grid)
+            text += summary([(f"{T:.0f} s, {k}", v) for k, v in res.items()])
+            sysres.append((T, ratios))
+            text.append(
+                f"| {T:.0f} s: fitted noise floor / true (median, 10-90 %) | "
+                f"dB-LS {np.median(nuis[:, 0]):.2f} ({np.percentile(nuis[:, 0], 10):.2f}-"
+                f"{np.percentile(nuis[:, 0], 90):.2f}) | ML {np.median(nuis[:, 1]):.2f} "
+                f"({np.percentile(nuis[:, 1], 10):.2f}-{np.percentile(nuis[:, 1], 90):.2f}) | | | |"
+            )
+            print("\n".join(text[-len(res) - 1 :]), flush=True)
+        # systematic generator-vs-model residual: records pooled, in octave bands
+        R = np.concatenate([r for _, r in sysres])
+        text += ["", "## Systematic residual, generator / (model + true noise)", ""]
+        text += [
+            "| band [Hz] | mean ratio [dB] | SE [dB] | predicted: input hold, profile "
+            "interpolation, anti-alias filter [dB] |",
+            "|---|---|---|---|",
+        ]
+        hold = generator_filter(f)
+        pred = (B * hold + NOISE_TRUE) / (B + NOISE_TRUE)
+        edges = [1.07, 2, 4, 8, 12, 16, 20.01]
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+            sel = (f >= lo) & (f < hi)
+            per_rec = R[:, sel].mean(1)
+            text.append(
+                f"| {lo:g}-{min(hi, 20):g} | {10 * np.log10(per_rec.mean()):+.3f} | "
+                f"{4.343 * per_rec.std() / per_rec.mean() / math.sqrt(per_rec.size):.3f} | "
+                f"{10 * np.log10(np.mean(pred[sel])):+.3f} |"
+            )
+        z = (R.mean(0) - 1) / (R.std(0) / math.sqrt(R.shape[0]))
         text.append(
-            f"| {T:.0f} s: fitted noise floor / true (median, 10-90 %) | "
-            f"dB-LS {np.median(nuis[:, 0]):.2f} ({np.percentile(nuis[:, 0], 10):.2f}-"
-            f"{np.percentile(nuis[:, 0], 90):.2f}) | ML {np.median(nuis[:, 1]):.2f} "
-            f"({np.percentile(nuis[:, 1], 10):.2f}-{np.percentile(nuis[:, 1], 90):.2f}) | | | |"
+            f"\nPer line: χ²/n of the standardised mean ratios {np.mean(z**2):.2f} "
+            f"({z.size} lines)."
         )
-        print("\n".join(text[-len(res) - 1 :]), flush=True)
-    # systematic generator-vs-model residual: records pooled, in octave bands
-    R = np.concatenate([r for _, r in sysres])
-    text += ["", "## Systematic residual, generator / (model + true noise)", ""]
-    text += [
-        "| band [Hz] | mean ratio [dB] | SE [dB] | predicted: input hold, profile "
-        "interpolation, anti-alias filter [dB] |",
-        "|---|---|---|---|",
-    ]
-    hold = generator_filter(f)
-    pred = (B * hold + NOISE_TRUE) / (B + NOISE_TRUE)
-    edges = [1.07, 2, 4, 8, 12, 16, 20.01]
-    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
-        sel = (f >= lo) & (f < hi)
-        per_rec = R[:, sel].mean(1)
-        text.append(
-            f"| {lo:g}-{min(hi, 20):g} | {10 * np.log10(per_rec.mean()):+.3f} | "
-            f"{4.343 * per_rec.std() / per_rec.mean() / math.sqrt(per_rec.size):.3f} | "
-            f"{10 * np.log10(np.mean(pred[sel])):+.3f} |"
-        )
-    z = (R.mean(0) - 1) / (R.std(0) / math.sqrt(R.shape[0]))
-    text.append(
-        f"\nPer line: χ²/n of the standardised mean ratios {np.mean(z**2):.2f} ({z.size} lines)."
-    )
-    # Gaussian noise with a known expectation
-    text += ["", "## Gaussian noise (numpy synthesis), exact expectation", "", *head]
-    for i, kind in enumerate(("white", "coloured")):
-        res, st = gaussian_noise(kind, 60.0, a.noise_reps, grid, seed=7 + i)
-        text += summary([(f"{kind} 60 s, {k}", v) for k, v in res.items()])
-        text.append(
-            f"| {kind}: exact dof {st.dof.min():.1f}-{st.dof.max():.1f}, ρ₁ "
-            f"{np.nanmin(st.rho[:, 0]):.3f}-{np.nanmax(st.rho[:, 0]):.3f}, ρ₂ "
-            f"{np.nanmin(st.rho[:, 1]):.3f}-{np.nanmax(st.rho[:, 1]):.3f} | | | | | |"
-        )
+    if a.noise_reps > 0:
+        # Gaussian noise with a known expectation
+        text += ["", "## Gaussian noise (numpy synthesis), exact expectation", "", *head]
+        for i, kind in enumerate(("white", "coloured")):
+            res, st = gaussian_noise(kind, 60.0, a.noise_reps, grid, seed=7 + i)
+            text += summary([(f"{kind} 60 s, {k}", v) for k, v in res.items()])
+            text.append(
+                f"| {kind}: exact dof {st.dof.min():.1f}-{st.dof.max():.1f}, ρ₁ "
+                f"{np.nanmin(st.rho[:, 0]):.3f}-{np.nanmax(st.rho[:, 0]):.3f}, ρ₂ "
+                f"{np.nanmin(st.rho[:, 1]):.3f}-{np.nanmax(st.rho[:, 1]):.3f} | | | | | |"
+            )
+    if a.suite:
+        text += ["", "## Round-3 suite records (seed 3), final model", "", *suite_records(veh, trk)]
     text.append(f"\n{time.perf_counter() - t0:.0f} s in all.")
     out = "\n".join(text)
     print(out)
