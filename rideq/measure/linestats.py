@@ -47,7 +47,13 @@ from typing import NamedTuple
 import numpy as np
 from scipy import signal
 
-__all__ = ["LineStatistics", "window_transform", "line_statistics", "white_line_correlation"]
+__all__ = [
+    "LineStatistics",
+    "window_transform",
+    "line_statistics",
+    "white_line_correlation",
+    "deviance_nuisances",
+]
 
 
 class LineStatistics(NamedTuple):
@@ -238,3 +244,59 @@ def white_line_correlation(segments: int) -> tuple[float, float]:
     r1 = (4 / 9 + g * (4 / (9 * np.pi)) ** 2) / den
     r2 = (1 / 36 + g / 144) / den
     return float(r1), float(r2)
+
+
+def deviance_nuisances(S, M, dof, x, shape=None, start=None, slope_max: float = np.inf):
+    """Track level c, slope β and noise floor N that minimise the Gamma deviance.
+
+    μ_k = c·e^{β x_k}·M_k + N·B_k, minimising D = Σ ν_k (Ŝ_k/μ_k − 1 − ln(Ŝ_k/μ_k))
+    (the maximum-likelihood fit of lines Ŝ_k = μ_k χ²_ν/ν; the deviance test's
+    parameter count assumes it) by L-BFGS-B on (ln c, β, ln N).
+
+    Parameters
+    ----------
+    S : measured lines [unit²/Hz];  M : the model's expected estimate at them [unit²/Hz]
+    dof : ν per line [-];  x : slope regressor per line, e.g. ln of the wavenumber [-]
+    shape : noise-floor shape B per line (default 1: white) [-]
+    start : (c, β, N) to start from (default: c from the mean ratio, β = 0, N small)
+    slope_max : bound on |β| [-]
+
+    Returns
+    -------
+    (μ [unit²/Hz], c [-], β [-], N [unit²/Hz])
+
+    Each parameter fitted this way lowers the expected deviance by about
+    1 + 2(ρ₁ + ρ₂) ≈ 2 (not 1) when it moves adjacent, correlated lines together
+    (:func:`white_line_correlation`): tr(I⁻¹J), J the score's variance.
+    """
+    from scipy import optimize
+
+    S = np.asarray(S, dtype=float)
+    M = np.asarray(M, dtype=float)
+    nu = np.broadcast_to(np.asarray(dof, dtype=float), S.shape)
+    x = np.asarray(x, dtype=float)
+    B = np.ones_like(S) if shape is None else np.asarray(shape, dtype=float)
+    if start is None:
+        start = (float(np.mean(S) / np.mean(M)), 0.0, 1e-3 * float(np.min(S / B)))
+    u0 = np.array([np.log(start[0]), start[1], np.log(max(start[2], 1e-300))])
+
+    def f(u):
+        cg = np.exp(u[0] + u[1] * x) * M
+        nb = np.exp(u[2]) * B
+        mu = cg + nb
+        r = S / mu
+        g = nu * (mu - S) / mu**2
+        val = float(np.sum(nu * (r - 1 - np.log(r))))
+        return val, np.array([np.sum(g * cg), np.sum(g * cg * x), np.sum(g * nb)])
+
+    lo = float(np.log(np.min(S / B))) - 40.0
+    res = optimize.minimize(
+        f,
+        u0,
+        jac=True,
+        method="L-BFGS-B",
+        bounds=[(None, None), (-slope_max, slope_max), (lo, None)],
+    )
+    u = res.x
+    c, beta, n = float(np.exp(u[0])), float(u[1]), float(np.exp(u[2]))
+    return c * np.exp(beta * x) * M + n * B, c, beta, n

@@ -14,7 +14,12 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from rideq.measure.linestats import line_statistics, white_line_correlation, window_transform
+from rideq.measure.linestats import (
+    deviance_nuisances,
+    line_statistics,
+    white_line_correlation,
+    window_transform,
+)
 
 FS, N, K = 64.0, 64, 12  # 1-Hz lines, 12 segments of 64 samples, step 32
 STEP = N // 2
@@ -129,3 +134,42 @@ def test_window_transform_is_the_direct_sum():
     w = signal.get_window("hann", N)
     direct = np.exp(-2j * np.pi * np.outer(offs, np.arange(N)) / FS) @ w
     assert np.allclose(window_transform(offs, N, FS), direct, atol=1e-9 * N)
+
+
+def test_deviance_fit_absorbs_two_per_parameter():
+    """Level, slope and noise floor fitted by deviance_nuisances on Welch lines of a
+    numpy-synthesised process (a steep spectrum on a white floor, 112 lines, ν ≈ 23):
+    the parameters are recovered, and the deviance drops below its value at the true
+    expectation by 3·(1 + 2(ρ₁ + ρ₂)) ≈ 6.0 on average, not by 3 as for independent
+    lines (Wilks) — the correlated lines move together (within 4 standard errors of
+    800 records; 3 is more than 10 away)."""
+    fs, n, k_seg = 64.0, 256, 12
+    step = n // 2
+    m = 2**15
+    rng = np.random.default_rng(5)
+    fm = np.fft.rfftfreq(m, 1 / fs)
+    shape = np.where(fm > 0, 1e3 / (1 + (fm / 2.0) ** 4), 0.0)
+    G = shape + 0.05
+    G[0] = G[-1] = 0.0
+    amp = np.sqrt(G * fs * m) / 2
+    k = np.arange(8, 120)
+    f = k * fs / n
+    st = line_statistics(fm, G, fs, n, k_seg, lines=k)
+    model = line_statistics(fm, shape, fs, n, k_seg, lines=k).expected
+    nu = st.dof
+    x = np.log(f) - np.mean(np.log(f))
+    out = []
+    for _ in range(800):
+        c = (rng.standard_normal(fm.size) + 1j * rng.standard_normal(fm.size)) * amp
+        y = np.fft.irfft(c, m)[: step * (k_seg + 1)]
+        _, p = signal.welch(y, fs, window="hann", nperseg=n, noverlap=n - step)
+        S = p[k]
+        mu, level, beta, floor = deviance_nuisances(S, model, nu, x, start=(1.0, 0.0, 0.05))
+        dev_true = np.sum(nu * (S / st.expected - 1 - np.log(S / st.expected)))
+        out.append((dev_true - np.sum(nu * (S / mu - 1 - np.log(S / mu))), level, beta, floor))
+    out = np.array(out)
+    mean, se = out.mean(0), out.std(0) / np.sqrt(len(out))
+    assert np.all(np.abs(mean[1:] - (1.0, 0.0, 0.05)) < 4 * se[1:])
+    want = 3 * (1 + 2 * sum(white_line_correlation(k_seg)))
+    assert abs(mean[0] - want) < 4 * se[0]
+    assert mean[0] - 3 > 10 * se[0]
