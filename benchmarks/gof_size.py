@@ -39,7 +39,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy import optimize, special, stats
+from scipy import special, stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "measure"))
 
@@ -49,7 +49,11 @@ import rideq  # noqa: E402
 from rideq.excitation import track_response  # noqa: E402
 from rideq.measure.calibrate import calibrate  # noqa: E402
 from rideq.measure.estimate import welch  # noqa: E402
-from rideq.measure.linestats import line_statistics, white_line_correlation  # noqa: E402
+from rideq.measure.linestats import (  # noqa: E402
+    deviance_nuisances,
+    line_statistics,
+    white_line_correlation,
+)
 from rideq.measure.residual import (  # noqa: E402
     LINE_CORRELATION,
     MeasuredSpectrum,
@@ -81,23 +85,11 @@ def deviance_test(S, mu, nu, n_params=0, rho=None):
 
 def ml_nuisance(S, B, nu, x, u0, b_max):
     """Track level c, slope β and noise floor N minimising the deviance of
-    μ = c·e^{βx}·B + N (the Gamma maximum-likelihood fit).  Returns (μ, u)."""
-
-    def f(u):
-        cg = np.exp(u[0] + u[1] * x) * B
-        mu = cg + math.exp(u[2])
-        r = S / mu
-        g = nu * (mu - S) / mu**2
-        return float(np.sum(nu * (r - 1 - np.log(r)))), np.array(
-            [np.sum(g * cg), np.sum(g * cg * x), np.sum(g) * math.exp(u[2])]
-        )
-
-    lo = math.log(float(np.min(S))) - 30
-    res = optimize.minimize(
-        f, u0, jac=True, method="L-BFGS-B", bounds=[(None, None), (-b_max, b_max), (lo, None)]
+    μ = c·e^{βx}·B + N (linestats.deviance_nuisances).  Returns (μ, (ln c, β, ln N))."""
+    mu, c, beta, n = deviance_nuisances(
+        S, B, nu, x, start=(math.exp(u0[0]), u0[1], math.exp(u0[2])), slope_max=b_max
     )
-    u = res.x
-    return np.exp(u[0] + u[1] * x) * B + math.exp(u[2]), u
+    return mu, np.array([math.log(c), beta, math.log(n)])
 
 
 def model_grid(veh, trk, f_top, q):
