@@ -31,6 +31,12 @@ For a spectrum that changes within the kernel's width (a resonance narrower
 than a few bins, a steep slope) all three differ from the white values; this
 module computes them from the model PSD.
 
+:func:`deviance_nuisances` is the maximum-likelihood (deviance-minimising) fit
+of a level, slope and noise floor that the deviance test of
+:func:`rideq.measure.residual.goodness_of_fit` assumes; on correlated lines each
+such parameter absorbs about 1 + 2(ρ₁ + ρ₂) ≈ 2 of the deviance, not 1
+(docs/calibration.md §9).
+
 Segment mean removal (``detrend="constant"``) is not modelled: for the
 periodic Hann window it changes only lines 0 and 1 (the window's DFT is zero
 at every other bin).
