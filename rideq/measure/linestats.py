@@ -113,6 +113,37 @@ def _window_values(nperseg: int, window: str) -> np.ndarray:
     return signal.get_window(window, nperseg)
 
 
+def _checked_grid(f, psd, fs, nperseg, segments, noverlap, max_lag):
+    """The arguments of :func:`line_statistics` checked: (f, G, N, K, S, h, Δf, q, lag)."""
+    f = np.asarray(f, dtype=float)
+    G = np.asarray(psd, dtype=float)
+    if f.ndim != 1 or f.shape != G.shape or f.size < 2:
+        raise ValueError("f and psd must be 1-D arrays of the same length (≥ 2)")
+    if not np.all(np.isfinite(G)) or np.any(G < 0):
+        raise ValueError("psd must be finite and non-negative")
+    N = int(nperseg)
+    K = int(segments)
+    if N < 4 or K < 1:
+        raise ValueError("nperseg must be ≥ 4 and segments ≥ 1")
+    step = N // 2 if noverlap is None else N - int(noverlap)
+    if not 0 < step:
+        raise ValueError("noverlap must be smaller than nperseg")
+    h = float(f[1] - f[0])
+    df = fs / N
+    q = int(round(df / h))
+    if abs(f[0]) > 1e-9 * h or q < 1 or abs(q * h - df) > 1e-6 * h:
+        raise ValueError("f must start at 0 with a spacing fs/(q·nperseg), q a whole number")
+    if np.max(np.abs(np.diff(f) - h)) > 1e-6 * h:
+        raise ValueError("f must be uniform")
+    lag_max = K - 1 if max_lag is None else min(int(max_lag), K - 1)
+    if q * N < lag_max * step + N:
+        raise ValueError(
+            f"grid step {h:g} Hz too coarse for lags up to {lag_max} segments: "
+            f"need fs/h ≥ {lag_max * step + N} samples (q ≥ {(lag_max * step + N) / N:g})"
+        )
+    return f, G, N, K, step, h, df, q, lag_max
+
+
 def line_statistics(
     f,
     psd,
@@ -153,33 +184,10 @@ def line_statistics(
     -------
     LineStatistics(frequency [Hz], expected [unit²/Hz], dof [-], rho (n, 2) [-])
     """
-    f = np.asarray(f, dtype=float)
-    G = np.asarray(psd, dtype=float)
-    if f.ndim != 1 or f.shape != G.shape or f.size < 2:
-        raise ValueError("f and psd must be 1-D arrays of the same length (≥ 2)")
-    if not np.all(np.isfinite(G)) or np.any(G < 0):
-        raise ValueError("psd must be finite and non-negative")
-    N = int(nperseg)
-    K = int(segments)
-    if N < 4 or K < 1:
-        raise ValueError("nperseg must be ≥ 4 and segments ≥ 1")
-    step = N // 2 if noverlap is None else N - int(noverlap)
-    if not 0 < step:
-        raise ValueError("noverlap must be smaller than nperseg")
-    h = float(f[1] - f[0])
-    df = fs / N
-    q = int(round(df / h))
-    if abs(f[0]) > 1e-9 * h or q < 1 or abs(q * h - df) > 1e-6 * h:
-        raise ValueError("f must start at 0 with a spacing fs/(q·nperseg), q a whole number")
-    if np.max(np.abs(np.diff(f) - h)) > 1e-6 * h:
-        raise ValueError("f must be uniform")
+    f, G, N, K, step, h, df, q, lag_max = _checked_grid(
+        f, psd, fs, nperseg, segments, noverlap, max_lag
+    )
     n_half = N // 2
-    lag_max = K - 1 if max_lag is None else min(int(max_lag), K - 1)
-    if q * N < lag_max * step + N:
-        raise ValueError(
-            f"grid step {h:g} Hz too coarse for lags up to {lag_max} segments: "
-            f"need fs/h ≥ {lag_max * step + N} samples (q ≥ {(lag_max * step + N) / N:g})"
-        )
     if span_bins is None:  # one whole period of grid points
         offs = np.arange(-(N * q // 2), N * q - N * q // 2)
     else:
