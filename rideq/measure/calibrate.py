@@ -114,6 +114,9 @@ class Candidate:
     gof: dict = field(default_factory=dict)  # goodness of fit (residual.goodness_of_fit)
     at_bound: tuple = ()  # fitted parameters that ended on a bound
     errors: dict = field(default_factory=dict)  # error after (LSD, weighted r.m.s.)
+    #: the fit was stopped when it could no longer become significant: the BIC is an
+    #: upper bound and the parameters are where it stopped
+    stopped: bool = False
 
     @property
     def slope_db_per_octave(self) -> float:
@@ -138,6 +141,8 @@ class Candidate:
             )
         if self.at_bound:
             why.append("ends on the bound of " + ", ".join(self.at_bound))
+        if self.stopped:
+            why.append("fit stopped once it could no longer become significant")
         return "; ".join(why)
 
     def as_dict(self) -> dict:
@@ -358,19 +363,27 @@ class _Problem:
         self.n_eff = float(n_eff)
         self.model_db = MODEL_FORM_DB
         self._cache: dict = {}  # random responses by vehicle-side chain (model())
+        self._nuis = None  # (10 log10 Ŝ, bounds of ln N) of nuisance()
+        # baseline receptances per measurement for model(fast=True)
+        self._coupling = [{"vehicle": vehicle} for _ in spectra]
         self.context = {
             "position_m": spectra[0].position[0],
             "lateral_offset_m": spectra[0].position[1],
         }
 
-    def model(self, chain: tuple = ()) -> list[np.ndarray]:
+    def model(self, chain: tuple = (), fast: bool = False) -> list[np.ndarray]:
         """Expected estimates of the declared model with the effects of ``chain``
         ((name, params), …) applied in order.
 
         Track-side effects (those that leave the vehicle object as it is: periodic
         track, out-of-round wheels) re-use the cached random response of the
         vehicle-side effects of the chain (``predict(cache=…)``): only their lines
-        are computed."""
+        are computed.
+
+        ``fast``: vehicle-side effects by receptance coupling on the declared
+        vehicle (``predict(coupling=…)``, :mod:`rideq.coupling`), for the
+        evaluations inside a fit; every reported number is computed with
+        ``fast=False``, by the engine with its accuracy check."""
         veh, trk, out = self.vehicle, self.track, None
         vkey = []
         for name, params in chain:
@@ -378,16 +391,18 @@ class _Problem:
             if v2 is not veh:
                 vkey.append((name, tuple(sorted((k, repr(v)) for k, v in params.items()))))
             veh, out = v2, o or out
-        key = (tuple(vkey), out)
+        fast = fast and veh is not self.vehicle  # the declared model itself: the engine
+        key = (tuple(vkey), out, fast)
         slot = self._cache.pop(key, None)
         if slot is None:
             slot = [{} for _ in self.spectra]
         self._cache[key] = slot  # most recent last
         while len(self._cache) > 6:
             self._cache.pop(next(iter(self._cache)))
+        coupling = self._coupling if fast else [None] * len(self.spectra)
         return [
-            predict(veh, trk, m, f, output=out, base_psd=self.base_psd, cache=c)
-            for m, f, c in zip(self.spectra, self.f, slot, strict=True)
+            predict(veh, trk, m, f, output=out, base_psd=self.base_psd, cache=c, coupling=cp)
+            for m, f, c, cp in zip(self.spectra, self.f, slot, coupling, strict=True)
         ]
 
     def residual_db(self, models: list[np.ndarray]) -> np.ndarray:
@@ -400,35 +415,44 @@ class _Problem:
         Minimises Σ w (10 log10 Ŝ − 10 log10(c·e^{βx}·M + N))², x = ln(Ω/Ω_ref);
         N is bounded to [1e-9, 1]·min Ŝ so that it only fills what the model
         leaves empty, |β| to MAX_SLOPE_DB.  Returns (residual [dB], c, N, β).
+
+        Gauss–Newton from the same start for every model (the solution must not
+        depend on the evaluation history: on a record the model meets to
+        rounding, the BIC compares residuals of 1e-6 dB), to steps below 1e-9.
         """
-        S = np.concatenate(self.S)
+        if self._nuis is None:
+            S = np.concatenate(self.S)
+            D = 10 * np.log10(S)
+            n_hi = math.log(float(np.min(S / self.B)))
+            self._nuis = (D, n_hi, n_hi + math.log(1e-9))
+        D, n_hi, n_lo = self._nuis
         M = np.maximum(np.concatenate(models), 1e-300)
         B, x, w = self.B, self.x, self.W
-        D = 10 * np.log10(S)
         k10 = 10 / np.log(10)
-        u = np.array([float(np.sum(w * (D - 10 * np.log10(M))) / np.sum(w)) / k10, 0.0, 0.0])
-        n_hi = math.log(float(np.min(S / B)))
-        n_lo = n_hi + math.log(1e-9)
-        u[2] = n_hi + math.log(1e-3)
+        u0 = float(np.sum(w * (D - 10 * np.log10(M))) / np.sum(w)) / k10
+        u = np.array([u0, 0.0, n_hi + math.log(1e-3)])
         b_max = MAX_SLOPE_DB / (10 * math.log10(2)) if self.fit_shape else 0.0
-        for _ in range(16):
-            cg = np.exp(u[0] + u[1] * x)
-            P = cg * M + math.exp(u[2]) * B
+        J = np.empty((3, x.size))
+        for _ in range(40):
+            cgM = np.exp(u[0] + u[1] * x) * M
+            nB = math.exp(u[2]) * B
+            P = cgM + nB
             r = D - k10 * np.log(P)
-            a = cg * M / P
-            J = -k10 * np.vstack([a, a * x, math.exp(u[2]) * B / P]).T
-            A = (J.T * w) @ J + 1e-9 * np.eye(3)
+            np.divide(cgM, P, out=J[0])
+            np.multiply(J[0], x, out=J[1])
+            np.divide(nB, P, out=J[2])
+            Jw = J * w
+            A = (k10 * k10) * (Jw @ J.T) + 1e-9 * np.eye(3)
+            g = -k10 * (Jw @ r)
             if not self.fit_shape:
                 A[1, :] = A[:, 1] = 0.0
                 A[1, 1] = 1.0
-            g = (J.T * w) @ r
-            if not self.fit_shape:
                 g[1] = 0.0
-            step = -np.linalg.solve(A, g)
-            u = u + step
+            prev = u.copy()
+            u -= np.linalg.solve(A, g)
             u[1] = min(max(u[1], -b_max), b_max)
             u[2] = min(max(u[2], n_lo), n_hi)
-            if np.max(np.abs(step)) < 1e-6:
+            if np.max(np.abs(u - prev)) < 1e-9:  # the step actually taken (bounds)
                 break
         c, beta, n = math.exp(u[0]), float(u[1]), math.exp(u[2])
         return D - 10 * np.log10(c * np.exp(beta * x) * M + n * B), c, n, beta
@@ -467,9 +491,15 @@ def _fit(
     chain: tuple = (),
     k_chain: int = 0,
     max_nfev: int = 80,
+    bic_stop: float = math.inf,
 ) -> Candidate:
     """Fit effect ``name`` (variant ``fixed``) on top of ``chain`` by bounded least
-    squares from the best three of ``starts``."""
+    squares from the best three of ``starts``.
+
+    ``bic_stop``: a BIC the candidate must get below to matter (significant, or
+    indistinguishable from a significant one); its fit stops once the
+    Gauss–Newton model says it cannot (:func:`_polish`), and the candidate is
+    marked ``stopped`` (its BIC is then an upper bound)."""
     eff = get_effect(name)
     keys = list(eff.params)
     lo = np.array([_transform(eff.params[k], bounds[k][0]) for k in keys])
@@ -485,18 +515,31 @@ def _fit(
 
     def resid(u):
         try:
-            r = problem.residual_db(problem.model(chain + ((name, params_of(u)),)))
+            r = problem.residual_db(problem.model(chain + ((name, params_of(u)),), fast=True))
         except (ValueError, np.linalg.LinAlgError):
             return np.full(problem.W.size, 1e3)
         return problem.sqw * r
 
+    k_total = len(keys) + problem.k_nuisance + k_chain
+    # cost ½·RSS at which the BIC equals bic_stop (BIC = n_eff ln(RSS/Σw) + k ln n_eff)
+    with np.errstate(over="ignore"):
+        x = (bic_stop - k_total * math.log(problem.n_eff)) / problem.n_eff
+        cost_stop = 0.5 * float(np.sum(problem.W)) * math.exp(min(x, 700.0))
     best = _polish(
-        resid, [[_transform(eff.params[k], s[k]) for k in keys] for s in starts], lo, hi, max_nfev
+        resid,
+        [[_transform(eff.params[k], s[k]) for k in keys] for s in starts],
+        lo,
+        hi,
+        max_nfev,
+        problem.n_eff,
+        cost_stop if math.isfinite(bic_stop) else -math.inf,
     )
     p = params_of(best.x)
+    # the reported candidate by the engine with its accuracy check (the fit may have
+    # used receptance coupling): a model the engine cannot certify ranks last
     rp, level, noise, beta = problem.nuisance(problem.model(chain + ((name, p),)))
     rss = float(np.sum(problem.W * rp**2))
-    k_total = len(keys) + problem.k_nuisance + k_chain
+    rss = rss if math.isfinite(rss) else math.inf
     edge = 1e-3 * (hi - lo)
     return Candidate(
         name,
@@ -512,6 +555,7 @@ def _fit(
         fixed_keys=tuple(eff.fixed_keys),
         raw=p,
         chain=tuple(chain),
+        stopped=bool(best.stopped),
         at_bound=tuple(
             k
             for k, u, a, b, e in zip(keys, best.x, lo, hi, edge, strict=True)
@@ -520,22 +564,158 @@ def _fit(
     )
 
 
-def _polish(resid, starts, lo, hi, max_nfev):
+#: Relative step of the forward-difference Jacobian (transformed parameters).
+DIFF_STEP = 1e-3
+#: Safety factor on the Gauss–Newton model when a further start is abandoned: its
+#: polish stops once the cost it could still reach by the quadratic model, with this
+#: many times the predicted decrease, stays above the best solution found.
+GN_MARGIN = 10.0
+#: Resolution of the information criterion [-]: a further start that could lower
+#: a candidate's BIC by less than this cannot change any decision (thresholds 10
+#: and :data:`INDISTINGUISHABLE_IC`), so it is not polished.
+IC_RESOLUTION = 0.05
+#: Relative cost decrease at which least squares stops, as a fraction of the
+#: relative cost change that moves the BIC by :data:`IC_RESOLUTION` (ΔBIC ≈
+#: n_eff·Δcost/cost): ``ftol = FTOL_FRACTION·IC_RESOLUTION/n_eff``.
+FTOL_FRACTION = 0.1
+
+
+#: Jacobians between two forward-difference ones are Broyden updates (Broyden,
+#: Math. Comp. 19 (1965) 577–593; as in MINPACK's hybrid method): one residual
+#: evaluation per iteration instead of 1 + (number of parameters).  The reported
+#: Jacobian (uncertainties) is always a forward-difference one at the solution.
+BROYDEN_UPDATES = 2
+
+
+class _Residual:
+    """The weighted residual of one fit with the forward-difference Jacobian of
+    ``least_squares(jac="2-point", diff_step=DIFF_STEP)`` (steps flipped at the
+    bounds), refreshed every :data:`BROYDEN_UPDATES` + 1 iterations and
+    Broyden-updated in between; the last Jacobian is kept for the test of
+    :func:`_polish`; ``nfev`` counts the residual evaluations."""
+
+    def __init__(self, resid, lo, hi):
+        self.resid, self.lo, self.hi = resid, lo, hi
+        self.nfev = 0
+        self._last: tuple = (None, None)
+        self.J, self._jkey = None, None
+        self._prev = None  # (u, f) where self.J was formed
+        self._updates = 0  # Broyden updates since the last difference Jacobian
+        self.exact = False  # self.J is a forward-difference Jacobian
+
+    def __call__(self, u):
+        key = np.asarray(u, dtype=float).tobytes()
+        if self._last[0] == key:
+            return self._last[1]
+        self.nfev += 1
+        r = self.resid(np.asarray(u, dtype=float))
+        self._last = (key, r)
+        return r
+
+    def jac(self, u, exact: bool = False):
+        u = np.asarray(u, dtype=float)
+        if self._jkey == u.tobytes() and (self.exact or not exact):
+            return self.J.copy()
+        f0 = self(u)
+        if not exact and self._prev is not None and self._updates < BROYDEN_UPDATES:
+            s = u - self._prev[0]
+            ss = float(s @ s)
+            if ss > 0:
+                J = self.J + np.outer(f0 - self._prev[1] - self.J @ s, s) / ss
+                self._updates += 1
+                self._keep(u, f0, J, False)
+                return J.copy()
+        J = np.empty((f0.size, u.size))
+        for i in range(u.size):
+            h = DIFF_STEP * max(1.0, abs(u[i])) * (1.0 if u[i] >= 0 else -1.0)
+            if not self.lo[i] <= u[i] + h <= self.hi[i]:
+                h = -h
+            v = u.copy()
+            v[i] += h
+            self.nfev += 1
+            J[:, i] = (self.resid(v) - f0) / (v[i] - u[i])
+        self._updates = 0
+        self._keep(u, f0, J, True)
+        return J.copy()
+
+    def _keep(self, u, f0, J, exact):
+        self._last = (u.tobytes(), f0)
+        self.J, self._jkey, self.exact = J, u.tobytes(), exact
+        self._prev = (u.copy(), f0)
+
+    def reachable(self, u) -> float:
+        """Lowest cost ½‖r‖² the Gauss–Newton model at ``u`` (last Jacobian) promises
+        inside the bounds, the decrease inflated by :data:`GN_MARGIN`.
+
+        The Gauss–Newton step δ = −(JᵀJ)⁺Jᵀr is cut back to the box [lo, hi]
+        (factor α ≤ 1); the model's decrease along it is α(1 − α/2)·(−gᵀδ)."""
+        f = self(u)
+        g = self.J.T @ f
+        d = -(np.linalg.pinv(self.J.T @ self.J) @ g)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room = np.where(d > 0, (self.hi - u) / d, np.where(d < 0, (self.lo - u) / d, np.inf))
+        alpha = float(min(1.0, np.min(room, initial=np.inf)))
+        pred = max(alpha * (1 - alpha / 2) * float(-(g @ d)), 0.0)
+        return 0.5 * float(f @ f) - GN_MARGIN * pred
+
+
+def _abandon(fun: _Residual, c_stop: float):
+    """least_squares callback: stop once the fit cannot get below ``c_stop``."""
+
+    def callback(intermediate_result):
+        if fun.reachable(intermediate_result.x) >= c_stop:
+            raise StopIteration
+
+    return callback
+
+
+def _polish(resid, starts, lo, hi, max_nfev, n_eff: float = 1.0, cost_stop: float = -np.inf):
     """Coarse scan of the starts (transformed parameters), then bounded least
-    squares from the best three; the best solution."""
+    squares from the best one and, for the next two, only while they could change
+    the answer; the best solution (``nfev_total``: residual evaluations spent,
+    ``stopped``: the best was stopped because it could not reach ``cost_stop``).
+
+    A further start is abandoned — before or while it is polished — as soon as the
+    Gauss–Newton model at its iterate (with :data:`GN_MARGIN` on its predicted
+    decrease) cannot bring it below the best cost found so far: it is then in a
+    basin no better than the one already found, and polishing it to convergence
+    (what the three full polishes did) cannot change the result by more than
+    :data:`IC_RESOLUTION` in the BIC (``n_eff`` independent lines: ΔBIC ≈
+    n_eff·Δcost/cost).  Every polish, the first included, also stops when the
+    model says the cost cannot get below ``cost_stop`` (the candidate cannot
+    become significant: nothing it could reach would change the selection)."""
+    fun = _Residual(resid, lo, hi)
     scored = []
     for u in starts:
         u0 = np.clip(u, lo, hi)
         u0 = np.minimum(np.maximum(u0, lo + 1e-9 * (hi - lo)), hi - 1e-9 * (hi - lo))
-        scored.append((float(np.sum(resid(u0) ** 2)), u0))
+        scored.append((float(np.sum(fun(u0) ** 2)), u0))
     scored.sort(key=lambda t: t[0])
     best = None
     for _, u0 in scored[:3]:
+        c_stop = cost_stop
+        if best is not None:
+            c_stop = max(c_stop, best.cost * (1 - IC_RESOLUTION / max(n_eff, 1.0)))
+        fun._prev = None  # a new start: a difference Jacobian first
+        if math.isfinite(c_stop) and best is not None:
+            fun.jac(u0)
+            if fun.reachable(u0) >= c_stop:
+                continue
         sol = least_squares(
-            resid, u0, bounds=(lo, hi), x_scale="jac", max_nfev=max_nfev, diff_step=1e-3
+            fun,
+            u0,
+            jac=fun.jac,
+            bounds=(lo, hi),
+            x_scale="jac",
+            ftol=min(FTOL_FRACTION * IC_RESOLUTION / max(n_eff, 1.0), 1e-4),
+            max_nfev=max_nfev,
+            callback=_abandon(fun, c_stop) if math.isfinite(c_stop) else None,
         )
+        sol.stopped = sol.status == -2 and sol.cost > cost_stop
         if best is None or sol.cost < best.cost:
             best = sol
+    best.jac = fun.jac(best.x, exact=True)  # for the uncertainties
+    best.nfev_total = fun.nfev
     return best
 
 
@@ -740,8 +920,11 @@ def _context(problem: _Problem, r, feats, families) -> FitContext:
     )
 
 
-def _fit_all(problem, names, ctx, skipped, chain=(), k_chain=0) -> list[Candidate]:
-    """Every variant of every effect in ``names`` fitted on top of ``chain``."""
+def _fit_all(
+    problem, names, ctx, skipped, chain=(), k_chain=0, bic_stop=math.inf
+) -> list[Candidate]:
+    """Every variant of every effect in ``names`` fitted on top of ``chain`` (each
+    fit stopped once its BIC cannot get below ``bic_stop``: :func:`_fit`)."""
     cands = []
     for k, name in enumerate(names):
         report(k, len(names))  # progress on the terminal when the CLI opened a task
@@ -756,6 +939,7 @@ def _fit_all(problem, names, ctx, skipped, chain=(), k_chain=0) -> list[Candidat
                     eff.fit_bounds(ctx, fixed),
                     chain,
                     k_chain,
+                    bic_stop=bic_stop,
                 )
             except InputError as exc:  # the effect cannot act on this vehicle after all
                 if chain == ():
@@ -778,9 +962,11 @@ def _forward_selection(problem, names, ctx, base, skipped, threshold, max_effect
             r = problem.residual_db(problem.model(current.effects))
             ctx = _context(problem, r, _features(problem, r), [])
             todo, _ = applicable(ctx, todo)
-        cands = _fit_all(
-            problem, todo, ctx, skipped, current.effects, current.n_params - problem.k_nuisance
-        )
+        # a candidate matters if it can be significant or indistinguishable from a
+        # significant variant of its effect (twins)
+        bic_stop = current.bic - threshold + INDISTINGUISHABLE_IC
+        k_chain = current.n_params - problem.k_nuisance
+        cands = _fit_all(problem, todo, ctx, skipped, current.effects, k_chain, bic_stop)
         for c in cands:
             c.delta_ic = c.bic - current.bic
         cands.sort(key=lambda c: c.delta_ic)

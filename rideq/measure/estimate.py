@@ -29,6 +29,8 @@ __all__ = [
     "equivalent_dof",
     "kernel",
     "expected_welch",
+    "welch_grid",
+    "welch_smear",
     "expected_bands",
     "band_edges",
 ]
@@ -105,31 +107,55 @@ def expected_welch(
     its power over one line width; for one-third-octave bands
     (``"bands"``) see :func:`expected_bands`.
     """
+    if est.window == "bands":
+        return expected_bands(model_psd, lines, line_components)
+    lines = np.asarray(lines, dtype=float)
+    grid = welch_grid(lines, est, span_bins, oversample)
+    out = welch_smear(np.asarray(model_psd(grid), dtype=float), lines, est, span_bins, oversample)
     df = est.resolution
     if est.window == "none":
-        out = np.asarray(model_psd(np.asarray(lines, dtype=float)), dtype=float).copy()
         for f0, power in line_components or []:
             i = int(np.argmin(np.abs(lines - f0)))
             if abs(lines[i] - f0) <= df / 2:
                 out[i] += power / df
         return out
-    if est.window == "bands":
-        return expected_bands(model_psd, lines, line_components)
-    h = df / oversample
-    lines = np.asarray(lines, dtype=float)
-    lo = h * max(1, int(round((lines.min() - span_bins * df) / h)))  # on the h lattice
-    grid = lo + h * np.arange(int(round((lines.max() + span_bins * df - lo) / h)) + 1)
-    g = np.asarray(model_psd(grid), dtype=float)
-    k = _sampled_kernel(est.nperseg, est.fs, est.window, span_bins, oversample)
-    conv = np.convolve(g, k[::-1], mode="same")
-    out = np.interp(lines, grid, conv)
-    # correct the truncation of the kernel's tails (|Δf| > span) for the flat part
-    out /= k.sum()
     if line_components:
         f0 = np.array([c[0] for c in line_components], dtype=float)
         pw = np.array([c[1] for c in line_components], dtype=float)
         out = out + pw @ kernel(lines[None, :] - f0[:, None], est.nperseg, est.fs, est.window)
     return out
+
+
+def welch_grid(
+    lines: np.ndarray, est: WelchEstimate, span_bins: int = 6, oversample: int = 4
+) -> np.ndarray | None:
+    """The frequencies [Hz] at which :func:`expected_welch` evaluates the model PSD
+    (``oversample`` points per bin over ±``span_bins`` bins around the lines; the
+    lines themselves for ``window == "none"``; None for one-third-octave bands)."""
+    lines = np.asarray(lines, dtype=float)
+    if est.window == "bands":
+        return None
+    if est.window == "none":
+        return lines
+    df = est.resolution
+    h = df / oversample
+    lo = h * max(1, int(round((lines.min() - span_bins * df) / h)))  # on the h lattice
+    return lo + h * np.arange(int(round((lines.max() + span_bins * df - lo) / h)) + 1)
+
+
+def welch_smear(
+    g: np.ndarray, lines: np.ndarray, est: WelchEstimate, span_bins: int = 6, oversample: int = 4
+) -> np.ndarray:
+    """Expected Welch estimate at ``lines`` of the model PSD ``g`` given on
+    :func:`welch_grid` (the window's kernel applied; ``g`` itself for ``"none"``)."""
+    if est.window == "none":
+        return np.array(g, dtype=float, copy=True)
+    grid = welch_grid(lines, est, span_bins, oversample)
+    k = _sampled_kernel(est.nperseg, est.fs, est.window, span_bins, oversample)
+    conv = np.convolve(g, k[::-1], mode="same")
+    out = np.interp(lines, grid, conv)
+    # correct the truncation of the kernel's tails (|Δf| > span) for the flat part
+    return out / k.sum()
 
 
 def band_edges(centres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

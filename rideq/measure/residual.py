@@ -26,9 +26,17 @@ import numpy as np
 from scipy import special, stats
 from scipy.signal import find_peaks
 
-from ..excitation import track_response, wheel_line_powers
+from ..coupling import coupled_response, receptance
+from ..excitation import input_psds, track_response, wheel_line_powers
 from ..response import frequency_response
-from .estimate import WelchEstimate, band_edges, expected_bands, expected_welch
+from .estimate import (
+    WelchEstimate,
+    band_edges,
+    expected_bands,
+    expected_welch,
+    welch_grid,
+    welch_smear,
+)
 
 __all__ = [
     "MeasuredSpectrum",
@@ -138,6 +146,7 @@ def predict(
     output: str | None = None,
     base_psd=None,
     cache: dict | None = None,
+    coupling: dict | None = None,
 ) -> np.ndarray:
     """The model's expected Welch estimate at ``lines`` for a measurement.
 
@@ -151,6 +160,14 @@ def predict(
     random part are kept there, so a track-side effect (periodic components,
     out-of-round wheels: the vehicle and the random spectrum unchanged) only adds
     its lines through the response at their own frequencies.
+
+    ``coupling``: a dict owned by the caller for one (baseline vehicle,
+    measurement, lines), ``{"vehicle": baseline}``: the random part of a vehicle
+    that differs from the baseline by a few elements or DOFs is then computed by
+    receptance coupling from the baseline's receptances (:mod:`rideq.coupling`,
+    kept in the dict) instead of the engine — without the engine's accuracy
+    check, for the evaluations inside a fit; the engine is used whenever
+    coupling does not apply.
     """
     if cache is not None and "random" in cache:
         lin, row, random_part = cache["lin"], cache["row"], cache["random"]
@@ -177,16 +194,55 @@ def predict(
         return model_psd(np.asarray(lines, dtype=float))
 
     random = track.without_periodic()  # the lines go through the kernel (_line_part)
+    random_part = None
+    if coupling is not None:
+        random_part = _coupled_part(coupling, lin, row, random, meas, lines)
+    if random_part is None:
+        random_part = _engine_part(lin, row, random, meas, lines)
+    if cache is not None:
+        cache.update(lin=lin, row=row, random=random_part)
+    return random_part + _line_part(lin, track, row, meas, lines)
+
+
+def _engine_part(lin, row, random, meas: MeasuredSpectrum, lines) -> np.ndarray:
+    """Expected estimate of the random part through the sweep kernel."""
 
     def model_psd(fg):
         # the sweep kernel itself (NaN, never a finite wrong number, if the model is
         # unstable or its solve fails the accuracy check)
         return track_response(lin, random, np.asarray(fg, dtype=float), rows=row).psd[0]
 
-    random_part = expected_welch(model_psd, lines, meas.estimate)
-    if cache is not None:
-        cache.update(lin=lin, row=row, random=random_part)
-    return random_part + _line_part(lin, track, row, meas, lines)
+    return expected_welch(model_psd, lines, meas.estimate)
+
+
+def _coupled_part(coupling: dict, lin, row, random, meas: MeasuredSpectrum, lines):
+    """Expected estimate of the random part by receptance coupling on the baseline
+    of ``coupling`` (None when it does not apply: one-third-octave bands, a
+    modification that is not low-rank, an unstable trial …).
+
+    The output PSD is formed as the engine forms it: G = Σ_k |ω² Y_k|² S_k over
+    the irregularity types (wheel delays in Y_k), S_k the input PSDs of
+    :func:`rideq.excitation.input_psds`."""
+    grid = welch_grid(lines, meas.estimate)
+    if grid is None:
+        return None
+    if "base" not in coupling:
+        v0 = coupling["vehicle"]
+        x, y, z = meas.position
+        z = v0.floor_height() if z is None else z
+        coupling["base"] = receptance(v0.assemble(meas.speed, {"sensor": (x, y, z)}), grid)
+    base = coupling["base"]
+    if base is None or base.w.size != grid.size:
+        return None
+    Y = coupled_response(base, lin, row)
+    if Y is None:
+        return None
+    S = input_psds(lin, random, grid)
+    g = np.zeros(grid.size)
+    for i, k in enumerate(base.kinds):
+        if k in S:
+            g += (Y[i, 0].real ** 2 + Y[i, 0].imag ** 2) * S[k]
+    return welch_smear(g * base.w**4, lines, meas.estimate)
 
 
 def _line_part(lin, track, row, meas: MeasuredSpectrum, lines) -> np.ndarray:
