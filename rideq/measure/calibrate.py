@@ -532,7 +532,7 @@ def _fit(
         hi,
         max_nfev,
         problem.n_eff,
-        cost_stop if math.isfinite(bic_stop) else -math.inf,
+        cost_stop if math.isfinite(bic_stop) else math.inf,
     )
     p = params_of(best.x)
     # the reported candidate by the engine with its accuracy check (the fit may have
@@ -669,7 +669,7 @@ def _abandon(fun: _Residual, c_stop: float):
     return callback
 
 
-def _polish(resid, starts, lo, hi, max_nfev, n_eff: float = 1.0, cost_stop: float = -np.inf):
+def _polish(resid, starts, lo, hi, max_nfev, n_eff: float = 1.0, cost_stop: float = np.inf):
     """Coarse scan of the starts (transformed parameters), then bounded least
     squares from the best one and, for the next two, only while they could change
     the answer; the best solution (``nfev_total``: residual evaluations spent,
@@ -693,9 +693,11 @@ def _polish(resid, starts, lo, hi, max_nfev, n_eff: float = 1.0, cost_stop: floa
     scored.sort(key=lambda t: t[0])
     best = None
     for _, u0 in scored[:3]:
+        # polish while it could get below both the best cost found (less the
+        # resolution) and cost_stop: stop once the model says it cannot
         c_stop = cost_stop
         if best is not None:
-            c_stop = max(c_stop, best.cost * (1 - IC_RESOLUTION / max(n_eff, 1.0)))
+            c_stop = min(c_stop, best.cost * (1 - IC_RESOLUTION / max(n_eff, 1.0)))
         fun._prev = None  # a new start: a difference Jacobian first
         if math.isfinite(c_stop) and best is not None:
             fun.jac(u0)
@@ -711,7 +713,7 @@ def _polish(resid, starts, lo, hi, max_nfev, n_eff: float = 1.0, cost_stop: floa
             max_nfev=max_nfev,
             callback=_abandon(fun, c_stop) if math.isfinite(c_stop) else None,
         )
-        sol.stopped = sol.status == -2 and sol.cost > cost_stop
+        sol.stopped = sol.status == -2 and sol.cost >= cost_stop
         if best is None or sol.cost < best.cost:
             best = sol
     best.jac = fun.jac(best.x, exact=True)  # for the uncertainties
