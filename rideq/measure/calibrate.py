@@ -494,7 +494,8 @@ def _fit(
     bic_stop: float = math.inf,
 ) -> Candidate:
     """Fit effect ``name`` (variant ``fixed``) on top of ``chain`` by bounded least
-    squares from the best three of ``starts``.
+    squares from the best of ``starts`` (and the next two while they could change
+    the result: :func:`_polish`).
 
     ``bic_stop``: a BIC the candidate must get below to matter (significant, or
     indistinguishable from a significant one); its fit stops once the
