@@ -47,11 +47,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Receptance", "receptance", "coupled_response", "touched_dofs", "MAX_RANK"]
+__all__ = [
+    "Receptance",
+    "receptance",
+    "coupled_response",
+    "touched_dofs",
+    "MAX_RANK",
+    "MAX_SOLVE_RANK",
+]
 
 #: Largest |P| + number of new DOFs handled by coupling (beyond it a full solve
 #: of the trial system is as cheap).
 MAX_RANK = 24
+
+#: Largest rank r of the factored change solved by coupling: up to 2 the per-line
+#: r×r solve is in closed form; beyond 3 one LAPACK call per line costs more than
+#: the engine's modal solve of a whole vehicle of 11–37 DOFs (measured on
+#: shinkansen100 and icf_gs: scaled primary dampers r = 4, conicity r = 8).
+MAX_SOLVE_RANK = 3
 
 #: Largest nf·n² of a stored baseline inverse (64 MiB of complex numbers).
 MAX_STORED = 4_000_000
@@ -233,6 +246,11 @@ def _mm(A, B):
     return (A[:, :, None, :] * B[None]).sum(axis=1)
 
 
+def _rm(B, R):
+    """A (i, j, nf) stack times a constant (j, l) matrix: (i, l, nf)."""
+    return (B.transpose(0, 2, 1) @ R).transpose(0, 2, 1)
+
+
 def _lm(R, B):
     """A constant (i, j) matrix times a (j, l, nf) stack: (i, l, nf)."""
     return (R @ B.reshape(B.shape[0], -1)).reshape((R.shape[0],) + B.shape[1:])
@@ -264,6 +282,12 @@ def _solve_small(A, b):
     if r == 1:
         den = 1.0 + A[0, 0]
         return b / den if np.all(den != 0) else None
+    if r == 2:  # Cramer's rule, line by line
+        a11, a12, a21, a22 = 1.0 + A[0, 0], A[0, 1], A[1, 0], 1.0 + A[1, 1]
+        det = a11 * a22 - a12 * a21
+        if not np.all(det != 0):
+            return None
+        return np.stack([a22 * b[0] - a12 * b[1], a11 * b[1] - a21 * b[0]]) / det
     try:
         Ai = (A + np.eye(r)[:, :, None]).transpose(2, 0, 1)
         return np.linalg.solve(Ai, b.transpose(2, 0, 1)).transpose(1, 2, 0)
@@ -272,7 +296,11 @@ def _solve_small(A, b):
 
 
 def coupled_response(
-    base: Receptance, lin, rows: np.ndarray, max_rank: int = MAX_RANK
+    base: Receptance,
+    lin,
+    rows: np.ndarray,
+    max_rank: int = MAX_RANK,
+    max_solve_rank: int = MAX_SOLVE_RANK,
 ) -> np.ndarray | None:
     """Displacement responses of the trial system ``lin`` at the output ``rows`` on
     the baseline's grid, by receptance coupling (module docstring).
@@ -288,6 +316,7 @@ def coupled_response(
     lin : the trial assembled system (its DOFs include the baseline's, by name)
     rows : (p, n_trial) displacement output rows of the trial system
     max_rank : largest |P| + number of new DOFs handled
+    max_solve_rank : largest rank r of the factored change handled
 
     Returns
     -------
@@ -328,24 +357,32 @@ def coupled_response(
         cols += [lin.K[pa], lin.C[pa], lin.M[pa]]
         rws += [lin.K[ap], lin.C[ap], lin.M[ap]]
     U, V = _basis(cols, 1), _basis(rws, 0)  # (k, r_u), (k, r_v)
+    if max(U.shape[1], V.shape[1]) > max_solve_rank:
+        return None
     S = _mkc(w, U.T @ blk[0] @ V, U.T @ blk[1] @ V, U.T @ blk[2] @ V)  # Uᵀ ΔZ_PP V
     if a:
         UZpa = _mkc(w, U.T @ lin.K[pa], U.T @ lin.C[pa], U.T @ lin.M[pa])  # (r_u, a, nf)
         S = S - _mm(UZpa, _lm(V.T, Tz.transpose(1, 0, 2)).transpose(1, 0, 2))
         dF = dF - _mm(_mkc(w, lin.K[pa], lin.C[pa], lin.M[pa]), Tf)
+    # everything per line in the rank space: Vᵀ G_PP U, Vᵀ b, D G_·P U
+    forced = bool(np.any(dF))  # the change moves input forces (not for attachments)
     Gpp = base.G[np.ix_(P, P)]  # (k, k, nf)
-    b = base.X[P] + _mm(Gpp, dF)  # (k, K, nf)
-    GU = _lm(U.T, Gpp.transpose(1, 0, 2)).transpose(1, 0, 2)  # (k, r_u, nf)
-    Vb = _lm(V.T, b)  # (r_v, K, nf)
-    A = _mm(_lm(V.T, GU), S)  # (r_v, r_v, nf)
-    z = _solve_small(A, Vb)
+    VG = _lm(V.T, Gpp)  # (r_v, k, nf)
+    Vb = _lm(V.T, base.X[P])  # (r_v, K, nf)
+    if forced:
+        Vb = Vb + _mm(VG, dF)
+    z = _solve_small(_mm(_rm(VG, U), S), Vb)
     if z is None:
         return None
-    USz = _lm(U, _mm(S, z))  # (k, K, nf) = ΔZ' x_P
-    corr = dF - USz  # the force the modification adds on P
-    y = y0 + _mm(_lm(Do, base.G[:, P]), corr)
-    if a:
-        xP = b - _mm(Gpp, USz)
+    Sz = _mm(S, z)  # (r_u, K, nf): ΔZ' x_P = U Sz
+    DG = _lm(Do, base.G[:, P])  # (p, k, nf)
+    y = y0 - _mm(_rm(DG, U), Sz)  # + D G_·P (ΔF' − ΔZ' x_P)
+    if forced:
+        y = y + _mm(DG, dF)
+    if a and np.any(Da):  # the output sees the new DOFs: x_a = T_F − T_Z x_P
+        xP = base.X[P] - _mm(_rm(Gpp, U), Sz)
+        if forced:
+            xP = xP + _mm(Gpp, dF)
         y = y + _lm(Da, Tf - _mm(Tz, xP))
     if not np.isfinite(y).all():
         return None

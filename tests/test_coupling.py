@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 import rideq
-from rideq.coupling import coupled_response, receptance
+from rideq.coupling import MAX_RANK, coupled_response, receptance
 from rideq.effects import apply_effect
 from rideq.response import frequency_response
 
@@ -87,7 +87,8 @@ def _setup(vehicle_name):
 
 def _compare(base, lin0, lin1, output, visible=True):
     row = lin1.outputs[[lin1.output_index(output)]]
-    y = coupled_response(base, lin1, row)
+    # every rank through the general path (the default sends r > 3 to the engine)
+    y = coupled_response(base, lin1, row, max_solve_rank=MAX_RANK)
     assert y is not None, "coupling fell back for a low-rank effect"
     ref = frequency_response(lin1, F, "displacement", rows=row, method="direct")
     scale = max(np.max(np.abs(ref[k])) for k in base.kinds)
@@ -160,7 +161,7 @@ def test_limit_cases_give_the_baseline_exactly(vehicle_name):
 
 
 def test_falls_back_when_coupling_does_not_apply():
-    """Different inputs, a rank above the limit or an unstable trial: None (the
+    """Different inputs, a rank above the limits or an unstable trial: None (the
     caller then solves the trial system in full)."""
     veh, sensor, lin0, base = _setup("shinkansen100")
     row = lin0.outputs[[0]]
@@ -170,3 +171,8 @@ def test_falls_back_when_coupling_does_not_apply():
     assert coupled_response(base, scaled, row, max_rank=4) is None
     unstable = dataclasses.replace(lin0, K=lin0.K - 2 * np.diag(np.diag(lin0.K)))
     assert coupled_response(base, unstable, row) is None
+    # four scaled primary dampers: a rank-4 change, above MAX_SOLVE_RANK
+    role = dict(scale=2.0, element="primary_vertical")
+    lin1 = apply_effect(veh, None, "suspension_damping", role, CTX)[0].assemble(SPEED, sensor)
+    assert coupled_response(base, lin1, row) is None
+    assert coupled_response(base, lin1, row, max_solve_rank=4) is not None
