@@ -307,9 +307,26 @@ class _Assembly:
                 self.K[j + k, j + k] += mode.stiffness
                 self.C[j + k, j + k] += mode.damping_coefficient
         self.inputs: dict[tuple[int, str], tuple[np.ndarray, np.ndarray]] = {}
+        self._rows: dict = {}
 
     def row(self, point: Point | None, direction) -> np.ndarray:
-        """Displacement row of ``point`` along ``direction`` (zero for ground)."""
+        """Displacement row of ``point`` along ``direction`` (zero for ground).
+
+        Rows are memoised per assembly (elements and outputs share points, and an
+        element of unknown speed law is stamped three times); each call returns a
+        fresh copy, which the caller may modify."""
+        try:
+            key = (point, direction)
+            hit = self._rows.get(key)
+        except TypeError:  # an unhashable direction (an array): not memoised
+            key, hit = None, None
+        if hit is None:
+            hit = self._row(point, direction)
+            if key is not None:
+                self._rows[key] = hit
+        return hit.copy()
+
+    def _row(self, point: Point | None, direction) -> np.ndarray:
         r = np.zeros(self.n)
         if point is None:
             return r

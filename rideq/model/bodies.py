@@ -17,6 +17,8 @@ direction: u_dir += Φ_k(point)·q_k.
 
 from __future__ import annotations
 
+import functools
+
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -161,9 +163,9 @@ class Body:
             if m.direction not in DIRECTIONS:
                 raise ValueError(f"body {self.name!r}, mode {m.name!r}: bad direction")
 
-    @property
+    @functools.cached_property
     def dof_names(self) -> tuple[str, ...]:
-        """Qualified DOF names: rigid DOFs then modes."""
+        """Qualified DOF names: rigid DOFs then modes (computed once per body)."""
         return tuple(f"{self.name}.{d}" for d in self.dofs) + tuple(
             f"{self.name}.{m.name}" for m in self.modes
         )
