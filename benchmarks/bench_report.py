@@ -1,6 +1,6 @@
 """Report benchmark (issue 13, build item 5): ``rideq sweep --report`` against ``rideq sweep``.
 
-Run:  python benchmarks/bench_report.py [--repeat 3] [--vehicle NAME]
+Run:  python benchmarks/bench_report.py [--repeat 3] [--vehicle NAME] [--cpu]
                                         [--baseline OLD_CHECKOUT] [--json FILE]
 
 Times, in one run on one machine, each in a fresh interpreter (the CLI as a user
@@ -15,7 +15,10 @@ and prints b / a (goal <= 3) and c / a.  With ``--baseline DIR`` (a checkout of
 an older rideq, e.g. ``git worktree add /tmp/rideq-old 582c51a``) the same three
 are timed from that tree in the same run, interleaved with the current tree,
 and the figures of both reports are compared byte for byte (the PNG data URIs).
-A measurement, not a test; absolute times hold only for this machine.
+``--cpu`` times each run by the CPU time (user + system) of its process instead of the
+wall clock: on a shared, loaded machine the wall time of a run grows with the other
+jobs, its CPU time hardly.  A measurement, not a test; absolute times hold only for
+this machine.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import json
 import os
 import platform
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -57,6 +61,12 @@ def clean(work: Path) -> None:
         (work / name).unlink(missing_ok=True)
 
 
+def child_cpu() -> float:
+    """CPU time (user + system) of the finished child processes so far [s]."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def figures(html: Path) -> list[str]:
     return re.findall(r"src=['\"](data:image/png;base64,[^'\"]+)", html.read_text())
 
@@ -67,7 +77,9 @@ def main() -> None:
     ap.add_argument("--vehicle", default=None, help="vehicle name (default: rideq's default)")
     ap.add_argument("--baseline", default=None, help="checkout of an older rideq to compare")
     ap.add_argument("--json", default="benchmarks/results/report.json")
+    ap.add_argument("--cpu", action="store_true", help="CPU time of each run, not wall time")
     a = ap.parse_args()
+    clock = child_cpu if a.cpu else time.perf_counter
 
     trees = {"current": ROOT}
     if a.baseline:
@@ -82,8 +94,9 @@ def main() -> None:
         works[tag] = tmp / tag
         works[tag].mkdir()
         clean(works[tag])
-        subprocess.run(cmds["sweep"], check=True, capture_output=True, env=envs[tag],
-                       cwd=works[tag])  # a.nc for the report case; warms the file cache
+        subprocess.run(
+            cmds["sweep"], check=True, capture_output=True, env=envs[tag], cwd=works[tag]
+        )  # a.nc for the report case; warms the file cache
     best = {(t, c): float("inf") for t in trees for c, _ in CASES}
     for _ in range(a.repeat):
         for case, _ in CASES:
@@ -92,16 +105,24 @@ def main() -> None:
                     clean(works[tag])
                 if case == "sweep":
                     (works[tag] / "a.nc").unlink(missing_ok=True)
-                t0 = time.perf_counter()
-                subprocess.run(cmds[case], check=True, capture_output=True, env=envs[tag],
-                               cwd=works[tag])
-                best[tag, case] = min(best[tag, case], time.perf_counter() - t0)
+                t0 = clock()
+                subprocess.run(
+                    cmds[case], check=True, capture_output=True, env=envs[tag], cwd=works[tag]
+                )
+                best[tag, case] = min(best[tag, case], clock() - t0)
 
     machine = f"{cpu_name()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}"
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"machine: {machine}; load average {load:.1f} during the run")
-    print(f"vehicle: {a.vehicle or 'default'}; best of {a.repeat}, fresh interpreter each")
-    out = {"machine": machine, "load_average": load, "vehicle": a.vehicle, "trees": {}}
+    kind = "process CPU time" if a.cpu else "wall time"
+    print(f"vehicle: {a.vehicle or 'default'}; best of {a.repeat}, fresh interpreter each; {kind}")
+    out = {
+        "machine": machine,
+        "load_average": load,
+        "vehicle": a.vehicle,
+        "clock": kind,
+        "trees": {},
+    }
     for tag, tree in trees.items():
         base = best[tag, "sweep"]
         print(f"[{tag}: {tree}]")

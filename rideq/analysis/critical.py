@@ -304,12 +304,37 @@ def carbody_modes(
     (:func:`classify_shape`); ``pivot_ratio`` is u(−l_b)/u(+l_b).  A mode whose
     matching damped mode is overdamped (a real root, no oscillation) is left
     out: it has no resonance for the track to excite, hence no critical speed.
+
+    The eigen-analyses are kept per vehicle definition (the last 16, keyed as the
+    hunting scans of :func:`rideq.analysis.stability.hunting_speed`): the figures and
+    tables of one report ask for the modes below different ``fmax`` and get them from
+    one analysis, filtered (the same modes and names as a fresh analysis).
     """
     from ..vehicles import load_vehicle
+    from .stability import _definition_key
 
     veh = load_vehicle(vehicle)
     if not 0 < min_share <= 1:
         raise InputError(f"min_share must be in (0, 1], got {min_share!r}")
+    key = _definition_key(veh, None)
+    if key is not None:
+        key = (key, float(min_share), float(fmin), float(speed))
+    every = _CARBODY_MODES.get(key) if key is not None else None
+    if every is None:
+        every = _carbody_modes(veh, min_share, math.inf, fmin, speed)
+        if key is not None:
+            _CARBODY_MODES[key] = every
+            while len(_CARBODY_MODES) > 16:
+                _CARBODY_MODES.pop(next(iter(_CARBODY_MODES)))
+    kept = [m for m in every if m.frequency <= fmax]  # "mode k" counts the modes kept
+    return [replace(m, name=f"mode {k + 1}") for k, m in enumerate(kept)]
+
+
+_CARBODY_MODES: dict = {}  # (definition, min_share, fmin, speed) -> every carbody mode
+
+
+def _carbody_modes(veh, min_share: float, fmax: float, fmin: float, speed: float):
+    """:func:`carbody_modes` of a loaded vehicle, computed (a tuple, for the memo)."""
     model = _creep_free(veh.model())
     lin = model.assemble(float(speed))
     und = undamped_modes(lin)
@@ -363,7 +388,7 @@ def carbody_modes(
                 shape=tuple((rows[d] @ phi / scale * np.sign(_peak(rows[d] @ phi))).tolist()),
             )
         )
-    return out
+    return tuple(out)
 
 
 def _floor_coefficients(body, xs, h: float, directions) -> dict[str, np.ndarray]:

@@ -75,13 +75,99 @@ def _figure(nrows: int = 1, ncols: int = 1, figsize=(8.0, 5.0), **kw) -> tuple[F
     and rendering then reuse one renderer and its text-metrics cache instead of
     making a throw-away renderer per ``tight_layout`` and ``savefig`` pass.  A
     notebook still displays the figure; ``savefig`` still writes any format.
+    The figure and canvas classes (:func:`_classes`) only save repeated layout
+    work: the pixels are those of a plain Figure on a plain Agg canvas.
     """
+    figure_class, canvas_class = _classes()
+    fig = figure_class(figsize=figsize)
+    canvas_class(fig)
+    return fig, fig.subplots(nrows, ncols, **kw)
+
+
+_CLASSES: tuple = ()  # (figure class, canvas class), made on first use
+
+
+def _classes() -> tuple[type, type]:
+    """The Figure and Agg canvas subclasses of rideq's figures (made on first use).
+
+    * ``tight_layout`` measures each Axes once: with a ``rect`` matplotlib runs its
+      layout twice (the whole figure, then the rect it derives), measuring the tight
+      box of every Axes in each pass although nothing moves in between; the second
+      pass reuses the first pass's boxes, so the subplot parameters are the same.
+    * ``savefig(bbox_inches="tight")`` without the dry-run draw: matplotlib draws the
+      whole figure once without rendering, measures its tight box and draws it again,
+      cropped.  A rideq figure has no layout engine by then (``tight_layout`` made its
+      layout when it was built) and :meth:`~matplotlib.figure.Figure.get_tightbbox`
+      updates every position it measures itself (titles, axis labels, tick labels),
+      so the box is measured directly at the saving dpi and handed to ``savefig`` as
+      an explicit box: the same file, one full draw less.  Any other call (a layout
+      engine, another format, backend or padding) goes through unchanged.
+    """
+    global _CLASSES
+    if _CLASSES:
+        return _CLASSES
+    import matplotlib as mpl
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
-    fig = Figure(figsize=figsize)
-    FigureCanvasAgg(fig)
-    return fig, fig.subplots(nrows, ncols, **kw)
+    class _Figure(Figure):
+        def tight_layout(self, *, pad=1.08, h_pad=None, w_pad=None, rect=None):
+            boxes: dict = {}
+            for ax in self.axes:
+
+                def once(renderer=None, *args, _ax=ax, **kwargs):
+                    if args or renderer is None or kwargs != {"for_layout_only": True}:
+                        return type(_ax).get_tightbbox(_ax, renderer, *args, **kwargs)
+                    key = (id(_ax), id(renderer))
+                    if key not in boxes:
+                        boxes[key] = type(_ax).get_tightbbox(_ax, renderer, **kwargs)
+                    return boxes[key]
+
+                ax.get_tightbbox = once  # this call only: removed below
+            try:
+                super().tight_layout(pad=pad, h_pad=h_pad, w_pad=w_pad, rect=rect)
+            finally:
+                for ax in self.axes:
+                    ax.__dict__.pop("get_tightbbox", None)
+
+    class _Canvas(FigureCanvasAgg):
+        def print_figure(self, filename, dpi=None, *args, **kwargs):
+            fig = self.figure
+            engine = fig.get_layout_engine()  # after tight_layout: a placeholder, no layout
+            if (
+                args
+                or kwargs.get("bbox_inches", mpl.rcParams["savefig.bbox"]) != "tight"
+                or not (engine is None or isinstance(engine, PlaceHolderLayoutEngine))
+                or kwargs.get("backend") is not None
+                or kwargs.get("format", "png") not in ("png", None)
+                or kwargs.get("pad_inches") not in (None, "layout")
+            ):
+                return super().print_figure(filename, dpi, *args, **kwargs)
+            save_dpi = mpl.rcParams["savefig.dpi"] if dpi is None else dpi
+            if save_dpi == "figure":
+                save_dpi = getattr(fig, "_original_dpi", fig.dpi)
+            old = fig.dpi
+            fig.dpi = save_dpi
+            try:
+                box = fig.get_tightbbox(
+                    self.get_renderer(), bbox_extra_artists=kwargs.get("bbox_extra_artists")
+                )
+            finally:
+                fig.dpi = old
+            pad = mpl.rcParams["savefig.pad_inches"]
+            kwargs["bbox_inches"] = box.padded(pad, pad)
+            fig.set_layout_engine(None)  # no engine: savefig skips its layout (dry) draw
+            try:
+                if fig.get_layout_engine() is not None:  # rcParams chose one: the plain path
+                    kwargs["bbox_inches"] = "tight"
+                    fig.set_layout_engine(engine)
+                return super().print_figure(filename, dpi, **kwargs)
+            finally:
+                fig.set_layout_engine(engine)
+
+    _CLASSES = (_Figure, _Canvas)
+    return _CLASSES
 
 
 # --------------------------------------------------------------------------- helpers

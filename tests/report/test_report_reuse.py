@@ -59,3 +59,66 @@ def test_report_path_never_imports_pyplot(tmp_path):
     )
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "r.html").read_text().count("data:image/png;base64,") >= 5
+
+
+def test_figure_classes_draw_the_pixels_of_plain_matplotlib(monkeypatch):
+    """rideq's Figure/canvas subclasses (one tight box per Axes per layout, savefig without
+    its dry-run draw) save work only: every report figure's PNG is byte for byte that of a
+    plain Figure on a plain Agg canvas, and the tight savefig draws the figure once."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    import rideq
+    from rideq.report import figures as F
+    from rideq.report.html import figure_data_uri
+
+    ds = rideq.sweep(
+        "icf_gs", "german-low", speed_kmh=[40.0, 100.0, 160.0],
+        frequency=np.linspace(0.2, 40.0, 300),
+    )  # fmt: skip
+    veh, _ = F.sweep_vehicle(ds)
+    makers = {
+        "psd_map": lambda: F.psd_map(ds, None, "z", vehicle=veh, fmax=30.0),
+        "psd_at_speeds": lambda: F.psd_at_speeds(ds, None, None, vehicle=veh),  # tight rect
+        "psd_with_iso2631": lambda: F.psd_with_iso2631(ds),
+        "third_octave_at_speed": lambda: F.third_octave_at_speed(ds),
+        "modes_figure": lambda: F.modes_figure(veh, ds.speed_kmh.values, fmax=20.0),
+    }
+    draws = []
+    plain_draw = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, r: (draws.append(1), plain_draw(self, r)))
+    fast = {}
+    for name, make in makers.items():
+        fig = make()
+        assert type(fig) is not Figure  # the subclasses are in use
+        draws.clear()
+        fast[name] = figure_data_uri(fig)
+        assert len(draws) == 1, name  # no dry-run draw
+    monkeypatch.setattr(F, "_CLASSES", (Figure, FigureCanvasAgg))
+    for name, make in makers.items():
+        fig = make()
+        assert type(fig) is Figure
+        assert figure_data_uri(fig) == fast[name], name
+
+
+def test_carbody_modes_one_analysis_per_definition_same_modes(monkeypatch):
+    """The figures ask for the carbody modes below several fmax: one eigen-analysis per
+    vehicle definition, and each answer equals a fresh analysis with that fmax."""
+    from rideq.analysis import critical as cr
+
+    veh = load_vehicle("icf_gs")
+    fresh = {}
+    for fmax in (1.2, 30.0):
+        monkeypatch.setattr(cr, "_CARBODY_MODES", {})
+        fresh[fmax] = cr.carbody_modes(veh, fmax=fmax)
+    assert 0 < len(fresh[1.2]) < len(fresh[30.0])  # the filter matters on this vehicle
+    calls = []
+    real = cr.modal_analysis
+    monkeypatch.setattr(cr, "modal_analysis", lambda *a, **k: (calls.append(1), real(*a, **k))[1])
+    monkeypatch.setattr(cr, "_CARBODY_MODES", {})
+    assert cr.carbody_modes(veh, fmax=30.0) == fresh[30.0]
+    assert cr.carbody_modes(Vehicle.from_dict(veh.to_dict()), fmax=1.2) == fresh[1.2]
+    assert len(calls) == 1
+    other = veh.with_changes(lateral_track=1 - int(veh.params["lateral_track"]))
+    cr.carbody_modes(other, fmax=30.0)
+    assert len(calls) == 2  # another definition: another analysis
