@@ -293,8 +293,27 @@ def band_integral(
         lo = np.atleast_1d(np.asarray(lower, dtype=float))
         c = cumulative(f, p, np.concatenate([up, lo]), rule)
         return c[..., : up.size] - c[..., up.size :]
-    flat = np.ascontiguousarray(p.reshape(-1, f.size).T)  # (n, rows)
+    rows = p.reshape(-1, f.size)
+    if op.shape[0] <= _DENSE_BANDS and np.isfinite(rows).all():
+        # a few bands (a total, the one-third-octave bands): their weights as dense rows,
+        # one product over the lines as the PSD lies in memory, no transposed copy.  The
+        # weights are the sparse ones with zeros added, and a zero term adds nothing to a
+        # sum, so the result differs by the summation order only (a few ε of ∫|p|); a
+        # non-finite line outside a band would turn 0·inf into NaN: the sparse path then
+        return (rows @ _dense_weights(op).T).reshape(p.shape[:-1] + (op.shape[0],))
+    flat = np.ascontiguousarray(rows.T)  # (n, rows)
     return np.asarray(op @ flat).T.reshape(p.shape[:-1] + (op.shape[0],))
+
+
+_DENSE_BANDS = 64  # band_integral: at most this many bands use dense weights
+
+
+def _dense_weights(op) -> NDArray[np.float64]:
+    """The dense (n_band, n) weights of a band operator, kept with it."""
+    dense = getattr(op, "_rideq_dense", None)
+    if dense is None:
+        dense = op._rideq_dense = op.toarray()
+    return dense
 
 
 def integrate(

@@ -102,12 +102,18 @@ def _classes() -> tuple[type, type]:
       so the box is measured directly at the saving dpi and handed to ``savefig`` as
       an explicit box: the same file, one full draw less.  Any other call (a layout
       engine, another format, backend or padding) goes through unchanged.
+    * one text-metrics cache and one mathtext parser for every renderer: matplotlib
+      keeps both per renderer, and a figure gets a new Agg renderer whenever its pixel
+      size or dpi changes (layout at the figure dpi, the tight box at the saving dpi,
+      the cropped final draw), each measuring every tick label and parsing every
+      ``10^k`` anew.  The extents are a pure function of (text, font properties, math
+      flag, dpi, hinting and antialiasing settings), the key of the shared cache.
     """
     global _CLASSES
     if _CLASSES:
         return _CLASSES
     import matplotlib as mpl
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
     from matplotlib.figure import Figure
     from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
@@ -131,7 +137,34 @@ def _classes() -> tuple[type, type]:
                 for ax in self.axes:
                     ax.__dict__.pop("get_tightbbox", None)
 
+    metrics: dict = {}  # text extents, shared by the renderers of every figure
+    parser = None
+
+    class _Renderer(RendererAgg):
+        def get_text_width_height_descent(self, s, prop, ismath):
+            rc = mpl.rcParams
+            key = (s, prop.copy(), ismath, self.dpi, rc["text.hinting"],
+                   rc["text.hinting_factor"], rc["text.antialiased"])  # fmt: skip
+            hit = metrics.get(key)
+            if hit is None:
+                if len(metrics) >= 8192:
+                    metrics.clear()
+                hit = metrics[key] = super().get_text_width_height_descent(s, prop, ismath)
+            return hit
+
     class _Canvas(FigureCanvasAgg):
+        def get_renderer(self):
+            nonlocal parser
+            w, h = self.get_width_height(physical=True)
+            key = w, h, self.figure.dpi
+            if self._lastKey != key:  # as FigureCanvasAgg, with the shared caches
+                self.renderer = _Renderer(w, h, self.figure.dpi)
+                if parser is None:
+                    parser = self.renderer.mathtext_parser
+                self.renderer.mathtext_parser = parser  # one parse cache for all renderers
+                self._lastKey = key
+            return self.renderer
+
         def print_figure(self, filename, dpi=None, *args, **kwargs):
             fig = self.figure
             engine = fig.get_layout_engine()  # after tight_layout: a placeholder, no layout
