@@ -323,17 +323,69 @@ class _Engine:
             L = ww.size
             Y = _buf("Y", (len(self.kinds), p, L))
             Y.fill(0.0)
-            P = _buf("P", (2 * J, L))  # [P; iωP], P_jf = exp(−iω_f τ_j) = cos − i sin
-            phase = np.multiply.outer(self.tau, ww)
-            np.cos(phase, out=P[:J].real)
-            np.sin(phase, out=P[:J].imag)
-            np.negative(P[:J].imag, out=P[:J].imag)
-            np.multiply(P[:J], 1j * ww, out=P[J:])
+            P = self._phases(ww)
             if method == "modal":
                 self._modal_block(ww, P, Y, dofs)
             else:
                 self._direct_block(ww, P[:J], Y, dofs)
             yield s0, s0 + L, Y
+
+    def psd_into(self, w: np.ndarray, S: np.ndarray, g: np.ndarray) -> bool:
+        """g[p] += Σ_k |Y_kp|² S_k on the modal path, block by block; False: not done.
+
+        ``S`` (K, nf) holds the input PSDs of :attr:`kinds`, ``g`` (p, nf) the output rows
+        (zero on entry).  When no two decoupled blocks share both an irregularity type
+        and an output, every term |Y_kp|² S_k comes from one block alone, so each block's
+        output rows get their sum at once from its own (p_b, K_b) response, without the
+        full (K, p) array of :meth:`blocks_of` (mostly zeros: each block moves only its
+        own outputs and types).  The terms and, for outputs of one block, the order of
+        the sum over the types are those of the full array (a zero term adds nothing);
+        an output of several blocks sums them block by block (rounding: a few ε of g).
+        Returns False (nothing added) when blocks share a type and an output.
+        """
+        if not self.modal_ready() or not self._separable():
+            return False
+        parts = [(lam, AC, ks, variants[False][:2], S[ks]) for lam, AC, ks, variants in self._modal]
+        for s0 in range(0, w.size, _BLOCK_LINES):
+            ww = w[s0 : s0 + _BLOCK_LINES]
+            L = ww.size
+            P = self._phases(ww)
+            for lam, AC, ks, (O, ps), Sb in parts:
+                if not ps.size:
+                    continue
+                m, K = lam.size, len(ks)
+                G = np.matmul(AC, P, out=_buf("G", (m * K, L)))
+                G3 = G.reshape(m, K, L)
+                np.multiply(G3, _resolvent(lam, ww)[:, None, :], out=G3)
+                Yb = np.matmul(O, G.reshape(m, K * L), out=_buf("Yb", (ps.size, K * L)))
+                a = np.multiply(Yb.real, Yb.real, out=_buf("a", Yb.shape, float))
+                a += np.square(Yb.imag, out=_buf("b", Yb.shape, float))
+                a3 = a.reshape(ps.size, K, L)
+                a3 *= Sb[None, :, s0 : s0 + L]
+                g[ps, s0 : s0 + L] += a3.sum(axis=1)
+        return True
+
+    def _separable(self) -> bool:
+        """True if no two modal blocks share both an irregularity type and an output."""
+        seen = []
+        for _lam, _AC, ks, variants in self._modal:
+            ps = set(variants[False][1].tolist())
+            kk = set(ks)
+            if any(kk & k2 and ps & p2 for k2, p2 in seen):
+                return False
+            seen.append((kk, ps))
+        return True
+
+    def _phases(self, ww: np.ndarray) -> np.ndarray:
+        """[P; iωP] (2J, L) in a work buffer, P_jf = exp(−iω_f τ_j) = cos − i sin."""
+        J = self.tau.size
+        P = _buf("P", (2 * J, ww.size))
+        phase = np.multiply.outer(self.tau, ww)
+        np.cos(phase, out=P[:J].real)
+        np.sin(phase, out=P[:J].imag)
+        np.negative(P[:J].imag, out=P[:J].imag)
+        np.multiply(P[:J], 1j * ww, out=P[J:])
+        return P
 
     def _rows(self, dofs: bool | str) -> int:
         n, p = self.lin.n, self.D.shape[0]
@@ -687,6 +739,10 @@ def output_psd(
     if out is not None:
         g.fill(0.0)
     S = np.stack(Sk) if Sk else np.zeros((0, f.size))
+    if path == "modal" and eng.psd_into(w, S, g):  # block by block, no full (K, p) array
+        if order:
+            g *= w ** (2 * order)
+        return PSDResult(g, eng.eigenvalues, True, True, res, path, kinds, bound)
     for s0, s1, Y in eng.blocks_of(w, path):
         a = np.multiply(Y.real, Y.real, out=_buf("a", Y.shape, float))  # |Y|² S per type
         a += np.square(Y.imag, out=_buf("b", Y.shape, float))

@@ -276,3 +276,44 @@ def test_check_takes_dofs_and_outputs_from_one_pass(method):
     eps = np.finfo(float).eps
     assert np.all(np.abs(both[:, lin.n :] - Y) <= 4 * (2 * lin.n) * eps * scale)
     assert np.all(np.abs(both[:, : lin.n] - X) <= 4 * (2 * lin.n) * eps * xscale)
+
+
+def test_psd_block_by_block_equals_the_full_response_sum():
+    """The kernel sums Σ_k |Y_kp|² S_k block by block (psd_into) when no two decoupled
+    blocks share a type and an output: equal to the sum over the full (type × output)
+    response array to the rounding of a K-term sum of non-negative terms, 2Kε·g (Higham
+    2002, §4.2), here with an output that mixes the lateral and the vertical block; two
+    blocks sharing a type and an output are refused (the full array is then needed)."""
+    from rideq.response import _Engine
+
+    lin = load_vehicle("icf_gs").assemble(30.0)
+    y = [i for i, n in enumerate(lin.output_names) if n.endswith(".y")][0]
+    z = [i for i, n in enumerate(lin.output_names) if n.endswith(".z")][0]
+    rows = np.vstack([lin.outputs, lin.outputs[y] + lin.outputs[z]])
+    eng = _Engine(lin, rows, lin.kinds)
+    f = np.linspace(0.05, 80.0, 2500)
+    w = 2 * np.pi * f
+    rng = np.random.default_rng(1)
+    S = rng.uniform(0.5, 2.0, (len(eng.kinds), f.size)) * 1e-7
+    g = np.zeros((rows.shape[0], f.size))
+    assert eng.psd_into(w, S, g)
+    Y = eng.responses(w, "modal")
+    ref = np.einsum("kpf,kf->pf", np.abs(Y) ** 2, S)
+    K = len(eng.kinds)
+    assert np.all(np.abs(g - ref) <= 2 * K * np.finfo(float).eps * ref)
+    assert np.all(g[-1] > 0)  # the mixed row has both blocks' terms
+
+    # two uncoupled masses on the same type, one output over both: not separable
+    mod = Model()
+    mod.add_body(Body("a", 1000.0, ("z",)))
+    mod.add_body(Body("b", 600.0, ("z",)))
+    mod.add_wheel(1, 0.0)
+    mod.add_wheel(2, 4.0)
+    mod.add(Contact(mod.point("a", 0.0), "z", 4e5, 3e3, 1, {"vertical": 1.0}))
+    mod.add(Contact(mod.point("b", 0.0), "z", 3e5, 2e3, 2, {"vertical": 1.0}))
+    mod.add_output("za", mod.point("a", 0.0), "z")
+    two = mod.assemble(20.0)
+    both = np.ones((1, two.n))  # z_a + z_b
+    eng2 = _Engine(two, both, two.kinds)
+    assert eng2.modal_ready() and len(eng2._modal) == 2
+    assert not eng2.psd_into(w, np.ones((1, f.size)), np.zeros((1, f.size)))
