@@ -550,14 +550,14 @@ def _resolvent(lam: np.ndarray, w: np.ndarray) -> np.ndarray:
     """R[m, f] = 1 / (iω_f − λ_m) in a work buffer, formed in real arithmetic. [s]"""
     shape = (lam.size, w.size)
     dr = -lam.real[:, None]
-    di = np.subtract(w[None, :], lam.imag[:, None], out=_buf("di", shape, float))
-    den = np.multiply(di, di, out=_buf("den", shape, float))
+    # −(ω − Im λ) formed directly: R = (dr − i(ω − Im λ))/|.|², negation being exact
+    ndi = np.subtract(lam.imag[:, None], w[None, :], out=_buf("di", shape, float))
+    den = np.multiply(ndi, ndi, out=_buf("den", shape, float))
     den += dr * dr
     np.reciprocal(den, out=den)
     R = _buf("R", shape)
     np.multiply(dr, den, out=R.real)
-    np.multiply(di, den, out=R.imag)
-    np.negative(R.imag, out=R.imag)
+    np.multiply(ndi, den, out=R.imag)
     return R
 
 
