@@ -94,6 +94,9 @@ def test_figure_classes_draw_the_pixels_of_plain_matplotlib(monkeypatch):
         draws.clear()
         fast[name] = figure_data_uri(fig)
         assert len(draws) == 1, name  # no dry-run draw
+    import pickle
+
+    assert pickle.loads(pickle.dumps(makers["psd_map"]())).axes  # a figure stays picklable
     monkeypatch.setattr(F, "_CLASSES", (Figure, FigureCanvasAgg))
     for name, make in makers.items():
         fig = make()
