@@ -78,13 +78,26 @@ def _figure(nrows: int = 1, ncols: int = 1, figsize=(8.0, 5.0), **kw) -> tuple[F
     and rendering then reuse one renderer and its text-metrics cache instead of
     making a throw-away renderer per ``tight_layout`` and ``savefig`` pass.  A
     notebook still displays the figure; ``savefig`` still writes any format.
+    The figure and canvas classes (:func:`_classes`) only save repeated layout
+    work: the pixels are those of a plain Figure on a plain Agg canvas.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize)
-    FigureCanvasAgg(fig)
+    figure_class, canvas_class = _classes()
+    fig = figure_class(figsize=figsize)
+    canvas_class(fig)
     return fig, fig.subplots(nrows, ncols, **kw)
+
+
+_CLASSES: tuple = ()  # (figure class, canvas class), made on first use
+
+
+def _classes() -> tuple[type, type]:
+    """(figure class, canvas class) of rideq's figures: :mod:`rideq.report._agg`."""
+    global _CLASSES
+    if not _CLASSES:
+        from ._agg import RideqCanvas, RideqFigure
+
+        _CLASSES = (RideqFigure, RideqCanvas)
+    return _CLASSES
 
 
 # --------------------------------------------------------------------------- helpers
