@@ -42,6 +42,7 @@ def screenshot(html: Path, png: Path, browser: str) -> None:
                 "--headless",
                 "--no-sandbox",
                 "--disable-gpu",
+                "--disable-quic",
                 "--no-first-run",
                 "--disable-background-networking",
                 "--disable-component-update",

@@ -54,7 +54,7 @@ def _reading_columns(ds: xr.Dataset, readings) -> tuple[list[tuple[str, list]], 
         short = short_reading(r["reading"], names)
         if r["used"]:
             notes.append(
-                f"stable: the sweep's own check, with {r['parameter']} = {r['reading']} "
+                f"column stable: the sweep's own check, with {r['parameter']} = {r['reading']} "
                 "(the file's reading)"
             )
             continue
@@ -66,8 +66,8 @@ def _reading_columns(ds: xr.Dataset, readings) -> tuple[list[tuple[str, list]], 
             else f"no linear instability in {r['scan_kmh'][0]:.0f}-{r['scan_kmh'][1]:.0f} km/h"
         )
         notes.append(
-            f"{short}: stable with {r['parameter']} = {r['reading']}, from its hunting scan: "
-            + tail
+            f"column {short}: stable or not with {r['parameter']} = {r['reading']}; "
+            "its hunting scan: " + tail
         )
     return cols, notes
 

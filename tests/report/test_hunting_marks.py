@@ -171,7 +171,7 @@ def test_cli_sweep_table_has_a_column_per_reading(icf, capsys, monkeypatch, tmp_
         series_ok = _max_real(icf["series_veh"], kmh) < 0
         assert cells[-2:] == ["True", str(series_ok)], cells
     assert f"with lateral_track = {LITERAL} (the file's reading)" in out
-    assert f"series: stable with lateral_track = {SERIES}" in out
+    assert f"column series: stable or not with lateral_track = {SERIES}; its hunting scan" in out
     assert "linear hunting from 121.5 km/h" in out
     # the same table from the API, the readings given or found from the stored vehicle
     assert sweep_table_text(icf["ds"]) == sweep_table_text(icf["ds"], readings=icf["readings"])
