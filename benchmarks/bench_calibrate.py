@@ -9,7 +9,11 @@ In one run, on the same machine:
   300 --out x.nc`` against ``rideq calibrate`` of the shipped records
   ``none_shinkansen100_300`` and ``equipment_shinkansen100_300`` (default
   options: every applicable effect, forward selection; ``--json`` written);
-* **in process**: ``rideq.sweep`` of shinkansen100 at 300 km/h on the default
+* the same for the **37-DOF coach**: ``rideq sweep --vehicle icf_gs --track german-low
+  --speeds 100`` against ``rideq calibrate`` of two 300-s icf_gs records at
+  100 km/h made here by rideq's simulator (``rideq.measure.synthetic``, seed 0): no
+  effect, and a 2000-kg under-floor box at 6 Hz (``suspended_mass``);
+* **in process**: ``rideq.sweep`` of each vehicle at its speed on the default
   grid (warm) against ``calibrate`` of the same records, with the number of
   residual evaluations (model predictions) each calibration made.
 
@@ -37,7 +41,30 @@ from rideq.measure.measurement import load_measurement
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data" / "measured"
-RECORDS = ("none_shinkansen100_300", "equipment_shinkansen100_300")
+#: vehicle, track, speed [km/h], records (shipped, or made by :func:`coach_records`)
+CASES = {
+    "beam car": (
+        "shinkansen100",
+        "german-low",
+        300.0,
+        ("none_shinkansen100_300", "equipment_shinkansen100_300"),
+    ),
+    "coach": ("icf_gs", "german-low", 100.0, ("none_icf_gs_100", "equipment_icf_gs_100")),
+}
+#: the coach's box: the shipped equipment record's effect on the 37-DOF coach
+COACH_BOX = dict(position_m=2.0, mass_kg=2000.0, frequency_hz=6.0, damping_ratio=0.1)
+
+
+def coach_records(folder: Path) -> None:
+    """The two coach records of :data:`CASES` (csv + sidecar) in ``folder``."""
+    from rideq.measure.synthetic import synthetic_measurement
+
+    veh, trk = rideq.load_vehicle("icf_gs"), rideq.load_track("german-low")
+    for name, eff in (("none_icf_gs_100", None), ("equipment_icf_gs_100", "suspended_mass")):
+        rec = synthetic_measurement(
+            veh, trk, 100.0, 3.0, effect=eff, params=COACH_BOX if eff else None, seed=0
+        )
+        rec.write(folder / f"{name}.csv")
 
 
 def timeit(fn, repeat: int) -> dict:
@@ -84,34 +111,64 @@ def main() -> None:
     a = ap.parse_args()
     out: dict = {"cli": {}, "in_process": {}}
     with tempfile.TemporaryDirectory() as tmp:
-        nc, js = str(Path(tmp) / "x.nc"), str(Path(tmp) / "o.json")
-        sweep_args = ["sweep", "--vehicle", "shinkansen100", "--speeds", "300", "--out", nc]
-        out["cli"]["rideq sweep (one speed)"] = timeit(lambda: cli(sweep_args), a.repeat)
-        for name in RECORDS:
-            args = ["calibrate", str(DATA / f"{name}.csv"), "--json", js]
-            out["cli"][f"rideq calibrate {name}"] = timeit(lambda args=args: cli(args), a.repeat)
+        folder = Path(tmp)
+        coach_records(folder)
+        nc, js = str(folder / "x.nc"), str(folder / "o.json")
+        for case, (vname, tname, kmh, records) in CASES.items():
+            sweep_args = [
+                "sweep",
+                "--vehicle",
+                vname,
+                "--track",
+                tname,
+                "--speeds",
+                f"{kmh:g}",
+                "--out",
+                nc,
+            ]
+            out["cli"][f"{case}: rideq sweep (one speed)"] = timeit(
+                lambda sweep_args=sweep_args: cli(sweep_args), a.repeat
+            )
+            for name in records:
+                csv = (
+                    DATA / f"{name}.csv"
+                    if (DATA / f"{name}.csv").exists()
+                    else folder / f"{name}.csv"
+                )
+                args = ["calibrate", str(csv), "--json", js]
+                out["cli"][f"{case}: rideq calibrate {name}"] = timeit(
+                    lambda args=args: cli(args), a.repeat
+                )
+            veh, trk = rideq.load_vehicle(vname), rideq.load_track(tname)
 
-    veh, trk = rideq.load_vehicle("shinkansen100"), rideq.load_track("german-low")
+            def sweep(veh=veh, trk=trk, kmh=kmh):
+                rideq.sweep(veh, trk, speed_kmh=[kmh], frequency=default_frequency())
 
-    def sweep():
-        rideq.sweep(veh, trk, speed_kmh=[300.0], frequency=default_frequency())
-
-    sweep()  # warm: the first call pays imports and caches
-    out["in_process"]["sweep (one speed)"] = timeit(sweep, max(a.repeat, 5))
-    for name in RECORDS:
-        m = load_measurement(DATA / f"{name}.csv")
-        n = counted_calibrate(m.spectrum, veh, trk)
-        t = timeit(lambda m=m: cal.calibrate([m.spectrum], veh, trk), a.repeat)
-        out["in_process"][f"calibrate {name}"] = t | {"residual_evaluations": n}
+            sweep()  # warm: the first call pays imports and caches
+            out["in_process"][f"{case}: sweep (one speed)"] = timeit(sweep, max(a.repeat, 5))
+            for name in records:
+                csv = (
+                    DATA / f"{name}.csv"
+                    if (DATA / f"{name}.csv").exists()
+                    else folder / f"{name}.csv"
+                )
+                m = load_measurement(csv)
+                n = counted_calibrate(m.spectrum, veh, trk)
+                t = timeit(
+                    lambda m=m, veh=veh, trk=trk: cal.calibrate([m.spectrum], veh, trk), a.repeat
+                )
+                out["in_process"][f"{case}: calibrate {name}"] = t | {"residual_evaluations": n}
     for part, rows in out.items():
-        base = next(iter(rows.values()))["median_s"]
-        print(f"-- {part} (ratios to the first row)")
+        print(f"-- {part} (ratios to the one-speed sweep of the same vehicle)")
+        base = None
         for k, v in rows.items():
+            if "sweep (one speed)" in k:
+                base = v["median_s"]
             extra = (
                 f"  {v['residual_evaluations']} evaluations" if "residual_evaluations" in v else ""
             )
             print(
-                f"{k:<48} best {v['best_s']:8.3f} s   median {v['median_s']:8.3f} s   "
+                f"{k:<56} best {v['best_s']:8.3f} s   median {v['median_s']:8.3f} s   "
                 f"x{v['median_s'] / base:7.2f}{extra}"
             )
     out["load_average"] = os.getloadavg()

@@ -88,6 +88,17 @@ DEFAULT_BAND = (0.5, 20.0)
 ALPHA = 0.05
 #: Most effects forward selection keeps.
 MAX_EFFECTS = 3
+#: Why a fit was stopped before convergence (its BIC is then an upper bound): it
+#: could no longer become significant, or no longer come within
+#: :data:`INDISTINGUISHABLE_IC` of the best candidate of its step (the one kept).
+STOP_REASONS = {
+    "significance": "could no longer become significant",
+    "leader": "could no longer come within 2 of the best candidate's BIC",
+}
+#: Stop a fit once it cannot come within :data:`INDISTINGUISHABLE_IC` of the best
+#: BIC of its step (False: only the significance stop; the kept effects, their
+#: parameters and the verdict are the same either way, tested).
+LEADER_STOP = True
 #: Candidates listed with why each fails under ``"unexplained"``.
 N_BEST = 5
 
@@ -114,9 +125,11 @@ class Candidate:
     gof: dict = field(default_factory=dict)  # goodness of fit (residual.goodness_of_fit)
     at_bound: tuple = ()  # fitted parameters that ended on a bound
     errors: dict = field(default_factory=dict)  # error after (LSD, weighted r.m.s.)
-    #: the fit was stopped when it could no longer become significant: the BIC is an
-    #: upper bound and the parameters are where it stopped
+    #: the fit was stopped when it could no longer matter: the BIC is an upper bound
+    #: and the parameters are where it stopped; ``stopped_by`` says why
+    #: (:data:`STOP_REASONS`)
     stopped: bool = False
+    stopped_by: str = ""
 
     @property
     def slope_db_per_octave(self) -> float:
@@ -142,7 +155,7 @@ class Candidate:
         if self.at_bound:
             why.append("ends on the bound of " + ", ".join(self.at_bound))
         if self.stopped:
-            why.append("fit stopped once it could no longer become significant")
+            why.append("fit stopped once it " + STOP_REASONS[self.stopped_by or "significance"])
         return "; ".join(why)
 
     def as_dict(self) -> dict:
@@ -258,6 +271,8 @@ class CalibrationResult:
             "log_spectral_db": round(c.log_spectral_db, 4),
             "parameters": _jsonable(c.parameters),
             "on_top_of": [n for n, _ in c.chain],
+            # a stopped fit's delta_ic is an upper bound (STOP_REASONS)
+            "fit_stopped": (c.stopped_by or "significance") if c.stopped else None,
         }
         if c.gof:
             d["p_value"] = float(f"{c.gof['p_value']:.4g}")
@@ -927,12 +942,17 @@ def _fit_all(
     problem, names, ctx, skipped, chain=(), k_chain=0, bic_stop=math.inf
 ) -> list[Candidate]:
     """Every variant of every effect in ``names`` fitted on top of ``chain`` (each
-    fit stopped once its BIC cannot get below ``bic_stop``: :func:`_fit`)."""
+    fit stopped once its BIC cannot get below ``bic_stop``, nor within
+    :data:`INDISTINGUISHABLE_IC` of the best BIC reached so far in this step: a fit
+    that cannot come that close can be neither kept nor a twin of the kept one,
+    :func:`_fit`)."""
     cands = []
+    best = math.inf  # lowest BIC reached so far (achieved, so a valid bound)
     for k, name in enumerate(names):
         report(k, len(names))  # progress on the terminal when the CLI opened a task
         eff = get_effect(name)
         for fixed in eff.choices(ctx):
+            stop = min(bic_stop, best + INDISTINGUISHABLE_IC) if LEADER_STOP else bic_stop
             try:
                 cand = _fit(
                     problem,
@@ -942,12 +962,16 @@ def _fit_all(
                     eff.fit_bounds(ctx, fixed),
                     chain,
                     k_chain,
-                    bic_stop=bic_stop,
+                    bic_stop=stop,
                 )
             except InputError as exc:  # the effect cannot act on this vehicle after all
                 if chain == ():
                     skipped.append({"name": name, "reason": str(exc)})
                 continue
+            if cand.stopped:
+                cand.stopped_by = "leader" if stop < bic_stop else "significance"
+            if math.isfinite(cand.bic):
+                best = min(best, cand.bic)
             cands.append(cand)
     report(len(names), len(names))
     return cands

@@ -18,7 +18,6 @@ direction: u_dir += Φ_k(point)·q_k.
 from __future__ import annotations
 
 import functools
-
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 

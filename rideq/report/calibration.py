@@ -311,7 +311,7 @@ def _candidates_html(d: dict) -> str:
         [
             [
                 c["name"],
-                c["delta_ic"],
+                f"≤ {c['delta_ic']:.4g}" if c.get("fit_stopped") else c["delta_ic"],
                 c["log_spectral_db"],
                 ", ".join(
                     f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
@@ -327,7 +327,8 @@ def _candidates_html(d: dict) -> str:
         "when it lowers the BIC by more than 10, and reported when the model with it "
         "is consistent with the measurement (deviance goodness-of-fit test"
         + _gof_text(d.get("goodness_of_fit"))
-        + ").</p>"
+        + "). ≤: a fit stopped once it could no longer become significant or come "
+        "within 2 of the best candidate's BIC — its ΔBIC is an upper bound.</p>"
     )
 
 
@@ -424,10 +425,15 @@ def calibration_console(result) -> list[str]:
     for c in d["candidates"][:4]:
         top = f" (on top of {'+'.join(c['on_top_of'])})" if c["on_top_of"] else ""
         out.append(
-            f"    {c['name']:<24} dBIC {c['delta_ic']:9.1f}   LSD {c['log_spectral_db']:.2f} dB"
-            f"{top}"
+            f"    {c['name']:<24} dBIC {_bound(c)}{c['delta_ic']:7.1f}   "
+            f"LSD {c['log_spectral_db']:.2f} dB{top}"
         )
     return out
+
+
+def _bound(c: dict) -> str:
+    """The mark before a stopped fit's ΔBIC (an upper bound): "<=", else blanks."""
+    return "<=" if c.get("fit_stopped") else "  "
 
 
 def _artefact_text(a: dict) -> str:

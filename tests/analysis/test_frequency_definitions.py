@@ -56,7 +56,8 @@ def test_eigen_table_shows_modulus_of_the_damped_eigenvalue(beam):
         ]
     )
     lam = linalg.eigvals(A)
-    f_abs = np.abs(lam[lam.imag > 0]) / (2 * np.pi)
+    # oscillatory roots only: a double real root may come out with |Im| ~ 1e-13|λ|
+    f_abs = np.abs(lam[lam.imag > 1e-9 * np.abs(lam)]) / (2 * np.pi)
     bend = f_abs[(f_abs > 9.0) & (f_abs < 11.0)]
     assert bend.size == 1
     assert f"{bend[0]:.3f}" in html

@@ -220,3 +220,35 @@ def test_json_contract_under_unexplained(tmp_path):
     text = "\n".join(calibration_console(res))
     assert "best candidate - does not explain the record" in text
     assert "identified" not in text
+
+
+@pytest.mark.slow
+def test_leader_stop_changes_no_decision(monkeypatch):
+    """Fits stopped once they cannot come within 2 of the step's best BIC: the kept
+    effect, its parameters, the errors and the verdict are those of the fits run to
+    the end; a stopped candidate's ΔBIC is an upper bound of its full fit's, and it
+    is marked in the JSON."""
+    import rideq.measure.calibrate as cal
+
+    m = load_measurement(DATA / "equipment_shinkansen100_300.csv")
+    veh, trk = rideq.load_vehicle("shinkansen100"), rideq.load_track("german-low")
+    fast = cal.calibrate([m.spectrum], veh, trk).as_dict()
+    monkeypatch.setattr(cal, "LEADER_STOP", False)
+    full = cal.calibrate([m.spectrum], veh, trk).as_dict()
+    assert fast["verdict"] == full["verdict"] == "effect"
+    assert fast["effects"] == full["effects"] and fast["error_after"] == full["error_after"]
+    assert fast["goodness_of_fit"] == full["goodness_of_fit"]
+    led = [c for c in fast["candidates"] if c["fit_stopped"] == "leader"]
+    assert led, "the equipment record has candidates that cannot beat the box"
+    best = fast["candidates"][0]["delta_ic"]
+    for c in led:
+        assert c["delta_ic"] > best + 2.0 - 1e-9  # could not come within 2 of the box
+        ref = [
+            w["delta_ic"]
+            for w in full["candidates"]
+            if w["name"] == c["name"] and w["on_top_of"] == c["on_top_of"]
+        ]
+        assert min(ref) <= c["delta_ic"] + 1e-6  # an upper bound of the full fit
+    assert {(c["name"], tuple(c["on_top_of"])) for c in fast["candidates"]} == {
+        (c["name"], tuple(c["on_top_of"])) for c in full["candidates"]
+    }

@@ -451,7 +451,9 @@ def test_load_measurement_segment_is_checked_before_the_speed_pieces(tmp_path, b
     t = np.arange(0, 60, 0.01)
     rng = np.random.default_rng(0)
     csv = tmp_path / "run.csv"
-    rows = "\n".join(f"{x:.2f},{a:.6f},200" for x, a in zip(t, rng.standard_normal(t.size)))
+    rows = "\n".join(
+        f"{x:.2f},{a:.6f},200" for x, a in zip(t, rng.standard_normal(t.size), strict=True)
+    )
     csv.write_text("time_s,az_m_s2,speed_kmh\n" + rows + "\n")
     (tmp_path / "run.toml").write_text(
         'vehicle = "shinkansen100"\ntrack = "german-low"\nposition_m = 0.0\n'

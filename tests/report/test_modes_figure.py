@@ -48,7 +48,9 @@ def test_figure_draws_every_shape_and_damping_matches_eig(beam):
         ]
     )
     lam = linalg.eigvals(A)
-    lam = lam[(lam.imag > 0) & (np.abs(lam) / (2 * np.pi) <= 20.0)]
+    # oscillatory ones: a double real (overdamped) root comes out of LAPACK as a pair
+    # with |Im| ~ 1e-13|λ| whose sign is the kernel's rounding
+    lam = lam[(lam.imag > 1e-9 * np.abs(lam)) & (np.abs(lam) / (2 * np.pi) <= 20.0)]
     want = np.sort(-lam.real / np.abs(lam))
     np.testing.assert_allclose(drawn, want, rtol=1e-8, atol=1e-10)
 
