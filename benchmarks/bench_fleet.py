@@ -70,10 +70,15 @@ def main() -> None:
     t_in = time.perf_counter() - t0
     out["in_process"] = {"wall_s": t_in, "records_per_hour": 3600 * a.records / t_in}
     ref_key = _key(ref)
+    import dask
     from dask.distributed import Client, LocalCluster
+
+    from rideq._cluster import TRIM_KEY
 
     for n in [int(x) for x in a.workers.split(",") if x]:
         with (
+            # as client="local" starts them: glibc's default malloc trimming (rideq._cluster)
+            dask.config.set({TRIM_KEY: None}),
             LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
             ) as cluster,

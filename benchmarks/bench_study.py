@@ -61,7 +61,7 @@ def main() -> None:
     import dask
     from dask.distributed import Client, LocalCluster
 
-    from rideq.analysis.study import _TRIM_KEY
+    from rideq._cluster import TRIM_KEY as _TRIM_KEY
 
     for workers in (1, 2):
         n = a.variants * workers

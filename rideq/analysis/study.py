@@ -45,6 +45,7 @@ import pandas as pd
 import xarray as xr
 
 from .. import __version__
+from .._cluster import resolve_client
 from .._progress import report
 from .._validate import default_speeds_kmh, frequency_grid, real_array, speeds
 from ..errors import InputError
@@ -595,67 +596,6 @@ def open_study(path: str | os.PathLike[str]) -> xr.Dataset:
 # ---------------------------------------------------------------------------------------------
 # running the chunks
 # ---------------------------------------------------------------------------------------------
-_TRIM_KEY = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
-
-
-def _resolve_client(client: Any) -> tuple[Any, Callable[[], None]]:
-    """(client, close): ``"local"`` starts a LocalCluster, a string is a scheduler address."""
-    if client is None or not isinstance(client, str):
-        return client, lambda: None
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise ImportError(
-            f"client={client!r} needs dask.distributed: pip install 'rideq[dask]'"
-        ) from None
-    if client == "local":
-        import dask
-
-        # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which returns
-        # freed memory to the OS at once; the engine's frequency blocks then page-fault
-        # again on every allocation (2-4x slower on the benchmark machine).  Workers
-        # rideq starts keep glibc's default (see docs/scale.md for your own clusters).
-        with dask.config.set({_TRIM_KEY: None}):
-            cluster = LocalCluster(processes=True, threads_per_worker=1)
-        c = Client(cluster)
-
-        def close() -> None:
-            c.close()
-            cluster.close()
-
-        return c, close
-    c = connect_scheduler(client)
-    return c, c.close
-
-
-CONNECT_TIMEOUT_S = 5.0
-"""Seconds to wait for a scheduler before refusing its address."""
-
-
-def connect_scheduler(address: str):
-    """A :class:`dask.distributed.Client` on ``address`` (``tcp://host:port``), or an
-    InputError naming the address — a malformed address at once, an unreachable one
-    within :data:`CONNECT_TIMEOUT_S`."""
-    import re
-
-    from dask.distributed import Client
-
-    if not isinstance(address, str) or not re.fullmatch(
-        r"(tcp|tls|inproc|ucx|ws|wss)://(\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+)(:\d{1,5})?/?",
-        address.strip(),
-    ):
-        raise InputError(
-            f"scheduler {address!r}: not a scheduler address (expected e.g. tcp://host:8786)"
-        )
-    try:
-        return Client(address.strip(), timeout=f"{CONNECT_TIMEOUT_S}s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        cause = " ".join(str(exc).split())[:160] or type(exc).__name__
-        raise InputError(
-            f"scheduler {address}: cannot connect within {CONNECT_TIMEOUT_S:g} s ({cause})"
-        ) from None
-
-
 def _run_local(plan, chunks, sink, progress, total) -> None:
     done = 0
     for start, rows in chunks:
@@ -770,7 +710,7 @@ def _study_attrs(probe, veh, trk, design, t0: str) -> dict:
 def _run_chunks(plan, design, chunk_size, client, target, attrs, progress):
     """Evaluate the design chunk by chunk (in this process or on ``client``) into the sink
     ``target`` names (memory, netCDF, zarr); returns (Dataset, the unstable tally)."""
-    cl, close = _resolve_client(client)
+    cl, close = resolve_client(client)
     try:
         size = int(chunk_size) if chunk_size is not None else _auto_chunk(design.size, cl)
         chunks = [(s, design.rows[s : s + size]) for s in range(0, design.size, size)]

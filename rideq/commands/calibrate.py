@@ -64,8 +64,9 @@ def add_parser(subparsers):
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="with --fleet: dask.distributed scheduler to fit the records on in parallel "
-        "(default: none, one after the other here)",
+        help="with --fleet: dask.distributed scheduler address (tcp://host:8786) to fit "
+        "the records on in parallel, or 'local' for one worker process per core here "
+        "(default: none, one after the other in this process)",
     )
     sc.set_defaults(func=run)
     return sc
@@ -193,17 +194,14 @@ def _calibrate_fleet(args, meas, band) -> int:
         )
         for m in meas
     ]
-    client = None
-    if args.scheduler:
-        from ..analysis.study import connect_scheduler
+    from .._cluster import resolve_client
 
-        client = connect_scheduler(args.scheduler)
+    client, close = resolve_client(args.scheduler)  # None, "local" or an address
     try:
         with task(f"calibrate --fleet ({len(jobs)} records)", "hypotheses"):
             results = calibrate_fleet(jobs, client)
     finally:
-        if client is not None:
-            client.close()
+        close()
     docs = [r.as_dict() for r in results]
     if args.json:
         write_text_atomic(args.json, json.dumps(docs, indent=2, default=_json_default))

@@ -52,6 +52,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
+from .._cluster import resolve_client
 from .._progress import report
 from ..effects import FitContext, applicable, apply_effect, get_effect
 from ..errors import InputError
@@ -1185,9 +1186,12 @@ def calibrate_fleet(jobs: Sequence[dict], client=None) -> list[CalibrationResult
     ----------
     jobs : one dict of :func:`calibrate` keyword arguments per record
         (``spectra``, ``vehicle``, ``track``, and optionally ``band``, ``effects``, …)
-    client : a ``dask.distributed.Client``; None fits them one after the other in
-        this process.  The results are the same either way (each fit is
-        deterministic and independent of the others).
+    client : None fits them one after the other in this process; a
+        ``dask.distributed.Client``, ``"local"`` (a LocalCluster of single-threaded
+        worker processes, one per core, started and closed here) or a scheduler
+        address ``"tcp://host:8786"`` fits them in parallel
+        (:func:`rideq._cluster.resolve_client`).  The results are the same either way
+        (each fit is deterministic and independent of the others).
 
     Returns
     -------
@@ -1196,5 +1200,8 @@ def calibrate_fleet(jobs: Sequence[dict], client=None) -> list[CalibrationResult
     jobs = [dict(j) for j in jobs]
     if client is None:
         return [_calibrate_job(j) for j in jobs]
-    futures = client.map(_calibrate_job, jobs, pure=False)
-    return client.gather(futures)
+    cl, close = resolve_client(client)
+    try:
+        return cl.gather(cl.map(_calibrate_job, jobs, pure=False))
+    finally:
+        close()
