@@ -56,6 +56,7 @@ from .._cluster import resolve_client
 from .._progress import report
 from ..effects import FitContext, applicable, apply_effect, get_effect
 from ..errors import InputError
+from ..model.assembler import reuse_stamps
 from .artefacts import exclusion_mask, spectrum_lines
 from .residual import (
     ENBW_BINS,
@@ -790,49 +791,52 @@ def calibrate(
         "no vehicle (transmissibility)" when the sidecar names none)
     model_db : model-form allowance of the goodness-of-fit test [dB r.m.s. per line]
     """
-    spectra, names, bands, reasons = _validate(
-        spectra, vehicle, track, band, effects, base_psd, auto_band
-    )
-    artefacts, exclude = _artefacts(spectra, bands)
-    problem = _Problem(vehicle, track, spectra, bands, base_psd=base_psd, exclude=exclude)
-    problem.model_db = float(model_db)
-    if problem.W.size < 10:
-        raise InputError(f"fewer than 10 measured lines in the band {bands[0]} Hz")
-    base, models0, rp0 = _baseline(problem)
-    feats = _features(problem, rp0)
-    families = speed_scaling_families(
-        [(m.speed, ft) for m, ft in zip(problem.spectra, feats, strict=True)]
-    )
-    ctx = _context(problem, rp0, feats, families)
-    names, skipped = applicable(ctx, names)
-    steps = _forward_selection(problem, names, ctx, base, skipped, threshold, max_effects)
-    cands = [c for step in steps for c in step]
-    kept = [step[0] for step in steps if step and step[0].delta_ic < -threshold]
-    for c in [base, *cands]:
-        _assess(problem, c, models0 if c is base else None)
-    chosen = kept[-1] if kept else base
-    verdict = _verdict(kept, chosen, base, alpha)
-    twins = _twins(steps[0] if steps else [], kept)
-    return _result(
-        problem,
-        vehicle_label or vehicle.name,
-        bands,
-        reasons,
-        base,
-        models0,
-        rp0,
-        feats,
-        families,
-        steps[0] if steps else [],
-        cands,
-        kept,
-        verdict,
-        skipped,
-        twins,
-        artefacts,
-        threshold,
-        alpha,
-    )
+    # every trial vehicle of the fits re-uses the declared vehicle's bodies, elements
+    # and stamps where they are the same (bitwise the same matrices)
+    with reuse_stamps():
+        spectra, names, bands, reasons = _validate(
+            spectra, vehicle, track, band, effects, base_psd, auto_band
+        )
+        artefacts, exclude = _artefacts(spectra, bands)
+        problem = _Problem(vehicle, track, spectra, bands, base_psd=base_psd, exclude=exclude)
+        problem.model_db = float(model_db)
+        if problem.W.size < 10:
+            raise InputError(f"fewer than 10 measured lines in the band {bands[0]} Hz")
+        base, models0, rp0 = _baseline(problem)
+        feats = _features(problem, rp0)
+        families = speed_scaling_families(
+            [(m.speed, ft) for m, ft in zip(problem.spectra, feats, strict=True)]
+        )
+        ctx = _context(problem, rp0, feats, families)
+        names, skipped = applicable(ctx, names)
+        steps = _forward_selection(problem, names, ctx, base, skipped, threshold, max_effects)
+        cands = [c for step in steps for c in step]
+        kept = [step[0] for step in steps if step and step[0].delta_ic < -threshold]
+        for c in [base, *cands]:
+            _assess(problem, c, models0 if c is base else None)
+        chosen = kept[-1] if kept else base
+        verdict = _verdict(kept, chosen, base, alpha)
+        twins = _twins(steps[0] if steps else [], kept)
+        return _result(
+            problem,
+            vehicle_label or vehicle.name,
+            bands,
+            reasons,
+            base,
+            models0,
+            rp0,
+            feats,
+            families,
+            steps[0] if steps else [],
+            cands,
+            kept,
+            verdict,
+            skipped,
+            twins,
+            artefacts,
+            threshold,
+            alpha,
+        )
 
 
 def _validate(spectra, vehicle, track, band, effects, base_psd, auto_band):

@@ -8,7 +8,9 @@ passengers, seats, equipment and calibration effects — is built this way.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import contextlib
+import contextvars
+from collections.abc import Callable, Hashable, Iterable, Iterator
 
 import numpy as np
 
@@ -16,7 +18,55 @@ from .bodies import Body
 from .elements import AXES, Element, Point
 from .system import LinearSystem, ModelError
 
-__all__ = ["Model"]
+__all__ = ["Model", "reuse_stamps", "shared_build"]
+
+#: The memo of :func:`reuse_stamps` (None outside it): ``builds`` maps a build key to
+#: (owner, model), ``stamps`` maps ``id(element)`` to its :class:`_Stamped` record,
+#: ``hits`` counts the elements whose recorded stamps were re-used.
+_REUSE: contextvars.ContextVar[dict | None] = contextvars.ContextVar("rideq_reuse", default=None)
+
+
+@contextlib.contextmanager
+def reuse_stamps() -> Iterator[dict]:
+    """Within this block, assemblies of many variants of one model share their work.
+
+    * :func:`shared_build` returns copies of one model per build key that hold the
+      *same* body and element objects (vehicles built from the same parameters);
+    * every element's stamps are recorded once (its calls, rows and speed law) and
+      re-used by any model that holds the same element object on the same body
+      objects at the same DOF offsets — a variant that adds an attachment, replaces
+      a few elements or one body re-stamps only what changed.
+
+    The matrices are bitwise those of a fresh assembly: the recorded contributions
+    are summed in the model's element order exactly as :class:`_Template` sums them
+    (tested).  For loops that assemble many trial vehicles (calibration); nothing may
+    modify a body or an element in place inside the block (rideq never does: effects
+    and attachments replace them).  Nested blocks share the outer memo.  Yields the
+    memo (its ``hits`` count is for tests)."""
+    memo = _REUSE.get()
+    if memo is not None:
+        yield memo
+        return
+    memo = {"builds": {}, "stamps": {}, "hits": 0}
+    token = _REUSE.set(memo)
+    try:
+        yield memo
+    finally:
+        _REUSE.reset(token)
+
+
+def shared_build(owner: object, key: Hashable | None, build: Callable[[], Model]) -> Model:
+    """``build()``, or inside :func:`reuse_stamps` a copy (:meth:`Model.copy`) of the
+    model first built for ``(owner, key)`` — same bodies and elements, own containers.
+    ``key`` None (parameters that cannot be keyed) always builds."""
+    memo = _REUSE.get()
+    if memo is None or key is None:
+        return build()
+    k = (id(owner), key)
+    hit = memo["builds"].get(k)
+    if hit is None or hit[0] is not owner:
+        hit = memo["builds"][k] = (owner, build())
+    return hit[1].copy()
 
 
 class Model:
@@ -174,9 +224,17 @@ class _Recorder:
         self.st = st
         self.speed = speed
         self.calls: list[tuple[str, object, np.ndarray, np.ndarray | None, tuple[float, ...]]] = []
+        self.touched: set[str] = set()  # bodies whose rows the element read
+        self.opaque = False  # it read the assembly otherwise (n, dofs, offsets, model)
 
     def __getattr__(self, name: str):
-        return getattr(self.st, name)  # n, dofs, offsets, model, row
+        self.opaque = True
+        return getattr(self.st, name)  # n, dofs, offsets, model
+
+    def row(self, point, direction) -> np.ndarray:
+        if point is not None:
+            self.touched.add(point.body)
+        return self.st.row(point, direction)
 
     def add_stiffness(self, a, b, value) -> None:
         self.calls.append(("K", None, np.asarray(a), np.asarray(b), (float(value),)))
@@ -221,6 +279,82 @@ def _speed_law(calls1, calls2, calls3) -> list[tuple[tuple[float, float], ...]] 
     return laws
 
 
+def _record(el: Element, st0: _Assembly, memo: dict | None):
+    """(calls at V = 1, speed laws or None) of one element, kept in ``memo``."""
+    if el.speed_dependent:  # find its law from stamps at three speeds
+        rec = [_Recorder(st0, v) for v in (1.0, 2.0, 3.0)]
+        for r in rec:
+            el.stamp(r)
+        laws = _speed_law(*(r.calls for r in rec))
+    else:  # declared independent of V: one stamp, every value constant
+        rec = [_Recorder(st0, 1.0)]
+        el.stamp(rec[0])
+        laws = [tuple((v, 0.0) for v in c[4]) for c in rec[0].calls]
+    if memo is not None and not any(r.opaque for r in rec):
+        entry = _Stamped.make(el, st0, rec[0], laws)
+        if entry is not None:
+            memo["stamps"][id(el)] = entry
+    return rec[0].calls, laws
+
+
+class _Stamped:
+    """The recorded stamps of one element on the bodies it touched (see
+    :func:`reuse_stamps`): the calls with their rows restricted to the DOFs of
+    those bodies, valid for any model holding the same body objects at the same
+    offsets."""
+
+    __slots__ = ("el", "layout", "idx", "calls", "laws")
+
+    @classmethod
+    def make(cls, el: Element, st0: _Assembly, rec: _Recorder, laws) -> _Stamped | None:
+        layout = tuple(
+            (name, st0.model.bodies[name], st0.offsets[name]) for name in sorted(rec.touched)
+        )
+        idx = np.concatenate(
+            [np.arange(off, off + len(b.dof_names)) for _, b, off in layout] or [np.zeros(0, int)]
+        )
+        outside = np.ones(st0.n, bool)
+        outside[idx] = False
+        calls = []
+        for what, ch, a, b, vals in rec.calls:
+            for v in (a, b):
+                if v is not None and np.any(v[outside]):
+                    return None  # a row beyond the bodies it named: do not re-use
+            calls.append((what, ch, a[idx], None if b is None else b[idx], vals))
+        self = cls()
+        self.el, self.layout, self.idx, self.calls, self.laws = el, layout, idx, calls, laws
+        return self
+
+    @staticmethod
+    def lookup(memo: dict | None, el: Element, st0: _Assembly):
+        """(calls, laws) of ``el`` re-used in the model of ``st0``, or None."""
+        if memo is None:
+            return None
+        hit = memo["stamps"].get(id(el))
+        if hit is None or hit.el is not el:
+            return None
+        bodies, offsets = st0.model.bodies, st0.offsets
+        for name, body, off in hit.layout:
+            if bodies.get(name) is not body or offsets[name] != off:
+                return None
+        wheels = st0.model.wheels
+        if any(what == "B" and ch[0] not in wheels for what, ch, *_ in hit.calls):
+            return None  # let the element raise its own error
+        memo["hits"] += 1
+        n, idx = st0.n, hit.idx
+        calls = []
+        for what, ch, a, b, vals in hit.calls:
+            fa = np.zeros(n)
+            fa[idx] = a
+            if b is None:
+                fb = None
+            else:
+                fb = np.zeros(n)
+                fb[idx] = b
+            calls.append((what, ch, fa, fb, vals))
+        return calls, hit.laws
+
+
 class _Template:
     """The assembled model split as X₀ + X₁/V (see :meth:`Model.assemble`)."""
 
@@ -232,22 +366,19 @@ class _Template:
         parts["M"][0], parts["K"][0], parts["C"][0] = st0.M, st0.K, st0.C
         inputs: dict[tuple[int, str], np.ndarray] = {}  # channel → (law, k|c, n)
         self.other: list[Element] = []
+        memo = _REUSE.get()
         for el in model.elements:
-            if el.speed_dependent:  # find its law from stamps at three speeds
-                rec = [_Recorder(st0, v) for v in (1.0, 2.0, 3.0)]
-                for r in rec:
-                    el.stamp(r)
-                laws = _speed_law(*(r.calls for r in rec))
-            else:  # declared independent of V: one stamp, every value constant
-                rec = [_Recorder(st0, 1.0)]
-                el.stamp(rec[0])
-                laws = [tuple((v, 0.0) for v in c[4]) for c in rec[0].calls]
+            got = _Stamped.lookup(memo, el, st0)
+            if got is None:
+                calls, laws = _record(el, st0, memo)
+            else:
+                calls, laws = got
             if laws is None or any(
-                c[0] == "M" and law[0][1] for c, law in zip(rec[0].calls, laws, strict=True)
+                c[0] == "M" and law[0][1] for c, law in zip(calls, laws, strict=True)
             ):
                 self.other.append(el)  # another law of V (or a speed-dependent mass)
                 continue
-            for (what, ch, a, b, _), law in zip(rec[0].calls, laws, strict=True):
+            for (what, ch, a, b, _), law in zip(calls, laws, strict=True):
                 if what == "B":
                     arr = inputs.setdefault(ch, np.zeros((2, 2, n)))
                     for i, ab in enumerate(law):  # i: k then c

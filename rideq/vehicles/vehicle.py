@@ -22,6 +22,7 @@ from .. import _validate as V
 from .._data import data_dir, read_toml, resolve_data_file
 from ..errors import InputError, file_context
 from ..model import LinearSystem, Model
+from ..model.assembler import shared_build
 from .attachments import Attachment, Passengers, Seat, SeatingPlan, SuspendedMass
 from .families import Family, get_family
 
@@ -74,7 +75,11 @@ class Vehicle:
         Carbody floor outputs are added by :meth:`assemble`; attachments add
         their own outputs (``"passengers.row9.z"``, ``"converter1.z"``, …).
         """
-        m = self.family.build(self.params)
+        # inside rideq.model.assembler.reuse_stamps (calibration trials) vehicles with
+        # the same parameters share the built bodies and elements
+        m = shared_build(
+            self.family, _params_key(self.params), lambda: self.family.build(self.params)
+        )
         for a in self.attachments:
             a.apply(m, self.family.carbody)
         return m
@@ -885,3 +890,25 @@ def load_vehicle(name_or_path: str | Path) -> Vehicle:
     path = resolve_data_file(name_or_path, "vehicles", "vehicle", list_vehicles)
     doc = read_toml(path, "vehicle")
     return vehicle_from_dict(doc, path=path)
+
+
+def _params_key(params: Mapping) -> tuple | None:
+    """A hashable exact key of a parameter dict (None if a value cannot be keyed)."""
+
+    def freeze(v):
+        if v is None or isinstance(v, (bool, int, float, str)):
+            return (type(v).__name__, v)
+        if isinstance(v, np.generic):
+            return ("np", v.dtype.str, v.tobytes())
+        if isinstance(v, np.ndarray):
+            return ("nd", v.dtype.str, v.shape, v.tobytes())
+        if isinstance(v, (list, tuple)):
+            return (type(v).__name__, tuple(freeze(x) for x in v))
+        if isinstance(v, Mapping):
+            return ("map", tuple(sorted((str(k), freeze(x)) for k, x in v.items())))
+        raise TypeError
+
+    try:
+        return freeze(dict(params))
+    except TypeError:
+        return None
