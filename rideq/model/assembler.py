@@ -22,7 +22,8 @@ __all__ = ["Model", "reuse_stamps", "shared_build"]
 
 #: The memo of :func:`reuse_stamps` (None outside it): ``builds`` maps a build key to
 #: (owner, model), ``stamps`` maps ``id(element)`` to its :class:`_Stamped` record,
-#: ``hits`` counts the elements whose recorded stamps were re-used.
+#: ``rows`` (id(body), point, direction) to (body, its row block), ``hits`` counts the
+#: elements whose recorded stamps were re-used.
 _REUSE: contextvars.ContextVar[dict | None] = contextvars.ContextVar("rideq_reuse", default=None)
 
 
@@ -47,7 +48,7 @@ def reuse_stamps() -> Iterator[dict]:
     if memo is not None:
         yield memo
         return
-    memo = {"builds": {}, "stamps": {}, "hits": 0}
+    memo = {"builds": {}, "stamps": {}, "rows": {}, "hits": 0}
     token = _REUSE.set(memo)
     try:
         yield memo
@@ -290,10 +291,8 @@ def _record(el: Element, st0: _Assembly, memo: dict | None):
         rec = [_Recorder(st0, 1.0)]
         el.stamp(rec[0])
         laws = [tuple((v, 0.0) for v in c[4]) for c in rec[0].calls]
-    if memo is not None and not any(r.opaque for r in rec):
-        entry = _Stamped.make(el, st0, rec[0], laws)
-        if entry is not None:
-            memo["stamps"][id(el)] = entry
+    if memo is not None and el.rows_only and not any(r.opaque for r in rec):
+        memo["stamps"][id(el)] = _Stamped.make(el, st0, rec[0], laws)
     return rec[0].calls, laws
 
 
@@ -306,21 +305,18 @@ class _Stamped:
     __slots__ = ("el", "layout", "idx", "calls", "laws")
 
     @classmethod
-    def make(cls, el: Element, st0: _Assembly, rec: _Recorder, laws) -> _Stamped | None:
+    def make(cls, el: Element, st0: _Assembly, rec: _Recorder, laws) -> _Stamped:
         layout = tuple(
             (name, st0.model.bodies[name], st0.offsets[name]) for name in sorted(rec.touched)
         )
         idx = np.concatenate(
             [np.arange(off, off + len(b.dof_names)) for _, b, off in layout] or [np.zeros(0, int)]
         )
-        outside = np.ones(st0.n, bool)
-        outside[idx] = False
-        calls = []
-        for what, ch, a, b, vals in rec.calls:
-            for v in (a, b):
-                if v is not None and np.any(v[outside]):
-                    return None  # a row beyond the bodies it named: do not re-use
-            calls.append((what, ch, a[idx], None if b is None else b[idx], vals))
+        # rows_only elements: their vectors vanish outside the bodies they read
+        calls = [
+            (what, ch, a[idx], None if b is None else b[idx], vals)
+            for what, ch, a, b, vals in rec.calls
+        ]
         self = cls()
         self.el, self.layout, self.idx, self.calls, self.laws = el, layout, idx, calls, laws
         return self
@@ -462,13 +458,9 @@ class _Assembly:
         if point is None:
             return r
         body = self.model.bodies[point.body]
-        vec = np.asarray(AXES[direction] if isinstance(direction, str) else direction, dtype=float)
-        arm = (point.x - body.position[0], point.y - body.position[1], point.z - body.position[2])
         i0 = self.offsets[body.name]
-        nb = len(body.dof_names)
-        for comp, axis in zip(vec, "xyz", strict=True):
-            if comp != 0.0:
-                r[i0 : i0 + nb] += comp * body.displacement_coefficients(arm, axis)
+        block = _body_row(body, point, direction)
+        r[i0 : i0 + block.size] = block
         return r
 
     def add_stiffness(self, a: np.ndarray, b: np.ndarray, value: float) -> None:
@@ -488,3 +480,25 @@ class _Assembly:
             raise ValueError(f"contact on undeclared wheel {wheel}")
         bk, bc = self.inputs.get((wheel, kind), (np.zeros(self.n), np.zeros(self.n)))
         self.inputs[(wheel, kind)] = (bk + k * force_row, bc + c * force_row)
+
+
+def _body_row(body: Body, point: Point, direction) -> np.ndarray:
+    """The row of ``point`` along ``direction`` on the DOFs of ``body`` alone (shared
+    by every assembly inside :func:`reuse_stamps` that holds the same body object)."""
+    memo = _REUSE.get()
+    key = None
+    if memo is not None and isinstance(direction, (str, tuple)):
+        key = (id(body), point, direction)
+        hit = memo["rows"].get(key)
+        if hit is not None and hit[0] is body:
+            return hit[1]
+    vec = np.asarray(AXES[direction] if isinstance(direction, str) else direction, dtype=float)
+    arm = (point.x - body.position[0], point.y - body.position[1], point.z - body.position[2])
+    block = np.zeros(len(body.dof_names))
+    for comp, axis in zip(vec, "xyz", strict=True):
+        if comp != 0.0:
+            block += comp * body.displacement_coefficients(arm, axis)
+    if key is not None:
+        block.flags.writeable = False
+        memo["rows"][key] = (body, block)
+    return block

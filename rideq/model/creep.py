@@ -180,6 +180,7 @@ class KalkerCreep(Element):
     """
 
     speed_dependent = True  # creep terms scale with 1/V
+    rows_only = True  # its vectors are sums and multiples of contact and rail rows
 
     left: Point
     right: Point

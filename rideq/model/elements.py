@@ -69,12 +69,17 @@ class Element:
     empty) and tells effects what the element is.  ``symmetric`` is False for elements
     (creep) whose matrices are legitimately non-symmetric.  The assembler
     caches the stamps of elements that declare ``speed_dependent = False``
-    between speeds; the default (True) is the safe choice for a new element."""
+    between speeds; the default (True) is the safe choice for a new element.
+    ``rows_only = True`` declares that the element's vectors are formed from
+    ``st.row`` rows alone (sums and multiples of them): inside
+    :func:`rideq.model.assembler.reuse_stamps` its recorded stamps are then
+    re-used by models holding it on the same bodies (default False: re-stamped)."""
 
     name: str = ""
     role: str = ""
     symmetric: bool = True
     speed_dependent = True
+    rows_only = False
 
     def stamp(self, st: Stamp) -> None:  # pragma: no cover - interface
         raise NotImplementedError
@@ -89,6 +94,7 @@ class SpringDamper(Element):
     """
 
     speed_dependent = False
+    rows_only = True
 
     a: Point
     b: Point | None
@@ -118,6 +124,7 @@ class Contact(Element):
     """
 
     speed_dependent = False
+    rows_only = True
 
     point: Point
     direction: str | tuple[float, float, float]
@@ -146,6 +153,7 @@ class PointMass(Element):
     """
 
     speed_dependent = False
+    rows_only = True
 
     point: Point
     mass: float

@@ -121,3 +121,29 @@ def test_the_coach_trials_are_bitwise_fresh_ones(monkeypatch):
     _, seen, hits = _compare_every_trial(monkeypatch, m, veh, trk)
     assert {"suspended_mass", "suspension_stiffness", "suspension_damping"} <= set(seen)
     assert sum(seen.values()) > 100 and hits > 1000
+
+
+def test_an_element_that_does_not_declare_rows_only_is_stamped_afresh():
+    """A user element whose vector is not made of rows (here: ones on every DOF) is
+    never re-used: a second model with one more body still gets its full vector."""
+    from rideq.model import Body, Model
+    from rideq.model.elements import Element
+
+    class Everywhere(Element):
+        speed_dependent = False
+
+        def stamp(self, st):
+            t = st.row(None, "z") + 1.0  # every DOF, whatever the model
+            st.add_stiffness(t, t, 1e3)
+
+    el = Everywhere()
+    a = Model("a")
+    a.add_body(Body("m1", 100.0))
+    a.add(el)
+    b = a.copy()
+    b.add_body(Body("m2", 50.0))
+    with reuse_stamps() as memo:
+        a.assemble(1.0)
+        kb = b.assemble(1.0).K
+        assert memo["hits"] == 0
+    np.testing.assert_array_equal(kb, np.full((2, 2), 1e3))
