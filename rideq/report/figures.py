@@ -20,6 +20,7 @@ with it; :func:`save_figure` writes it as PNG or SVG.
 from __future__ import annotations
 
 import ast
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -687,6 +688,19 @@ def psd_map(
 
 # --------------------------------------------------------------------------- PSDs
 _PSD_DECADES = 6.0  # PSD panels: from 3 × the row's maximum down by this many decades
+#: A log PSD axis spanning more decades than this gets ticks (and grid lines) at the
+#: decades only: eight minor ticks per decade over six to eight decades of a 2.7-inch panel
+#: are a grey wash, not a scale (and measuring them was 16 % of a report's time).
+MINOR_TICK_DECADES = 5
+
+
+def _decades_only(ax) -> None:
+    """No minor ticks or minor grid on a log y axis spanning > :data:`MINOR_TICK_DECADES`."""
+    from matplotlib.ticker import NullLocator
+
+    lo, hi = ax.get_ylim()
+    if ax.get_yscale() == "log" and lo > 0 and math.log10(hi / lo) > MINOR_TICK_DECADES:
+        ax.yaxis.set_minor_locator(NullLocator())
 
 
 def _psd_lines(ax, f, psd, idx, speeds, ok, lw, band, handles: dict) -> None:
@@ -871,6 +885,7 @@ def psd_at_speeds(
                 ax.set_xlabel("frequency [Hz]", fontsize=MIN_FONT_PT + 1)
             if row_top is not None:
                 ax.set_ylim(row_top * 3 * 10**-_PSD_DECADES, row_top * 3)
+                _decades_only(ax)
     _psd_legend(fig, handles, width, [v for i, v in zip(idx, speeds, strict=True) if not ok[i]])
     return fig
 
@@ -937,6 +952,7 @@ def psd_with_iso2631(
         shown = [*p[sel][np.isfinite(p[sel])], *np.ravel([ln.get_ydata() for ln in ax.lines[1:]])]
         top = max(shown) if shown and max(shown) > 0 else 1.0
         ax.set_ylim(top * 1e-8, top * 3)
+        _decades_only(ax)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel("PSD [(m/s²)²/Hz]")
         ax.set_title(f"{_DIRECTION_WORD.get(d, d)}", fontsize=9)

@@ -340,3 +340,17 @@ def test_psd_map_labels_are_readable_and_caption_names_what_is_drawn(two_directi
     caption = psd_map_caption(fig, "z")
     assert "no filter or mode marks" in caption
     assert not any(w in caption for w in ("white dashed", "orange", "hunting"))
+
+
+def test_many_decade_psd_axes_tick_at_the_decades_only(default_sweep):
+    """Six to eight decades of PSD on a small panel: no minor ticks or minor grid (a grey
+    wash of 8 lines per decade); the frequency axes keep theirs (reading 2 or 5 Hz)."""
+    from matplotlib.ticker import NullLocator
+
+    for fig in (F.psd_at_speeds(default_sweep), F.psd_with_iso2631(default_sweep)):
+        for ax in fig.axes:
+            lo, hi = ax.get_ylim()
+            assert np.log10(hi / lo) > F.MINOR_TICK_DECADES
+            assert isinstance(ax.yaxis.get_minor_locator(), NullLocator)
+            assert not isinstance(ax.xaxis.get_minor_locator(), NullLocator)
+            assert len(ax.yaxis.get_majorticklocs()) >= 3
