@@ -61,13 +61,13 @@ def main() -> None:
     import dask
     from dask.distributed import Client, LocalCluster
 
-    from rideq._cluster import TRIM_KEY as _TRIM_KEY
+    from rideq._cluster import TRIM_KEY
 
     for workers in (1, 2):
         n = a.variants * workers
         big = design(n)
         with (
-            dask.config.set({_TRIM_KEY: None}),  # as client="local" does (docs/scale.md)
+            dask.config.set({TRIM_KEY: None}),  # as client="local" does (docs/scale.md)
             LocalCluster(n_workers=workers, threads_per_worker=1, processes=True) as cluster,
             Client(cluster) as client,
         ):

@@ -28,6 +28,7 @@ __all__ = [
     "attrs",
     "variable",
     "index_speed_kmh",
+    "location_points",
 ]
 
 CONVENTIONS = "CF-1.10"
@@ -201,6 +202,20 @@ def index_speed_kmh(ds):
     if "speed_kmh" in ds.coords and "speed_kmh" not in ds.indexes:
         ds = ds.set_xindex("speed_kmh")
     return ds
+
+
+def location_points(ds) -> dict[str, tuple[float, float, float]]:
+    """The carbody point (x, y, z) [m] of every ``location`` of a sweep Dataset."""
+    return {
+        str(n): (float(x), float(y), float(z))
+        for n, x, y, z in zip(
+            ds.location.values,
+            ds.location_x.values,
+            ds.location_y.values,
+            ds.location_z.values,
+            strict=True,
+        )
+    }
 
 
 def attrs(name: str, table: Mapping[str, Mapping[str, str]] = SWEEP, **extra) -> dict:

@@ -15,6 +15,7 @@ from pathlib import Path
 from .._progress import task
 from ..errors import InputError
 from ..report.command import open_sweep, parse_speed_list, write_sweep_report
+from ..schema import location_points
 from . import example_epilog
 from .sweep import add_parameter_set, check_parameter_set
 
@@ -122,16 +123,7 @@ def _recompute_comfort(ds, parameter_set: str):
             "--parameter-set: the sweep file does not store its vehicle and track "
             "definitions; run `rideq sweep --parameter-set NAME` instead"
         )
-    locations = {
-        str(n): (float(x), float(y), float(z))
-        for n, x, y, z in zip(
-            ds.location.values,
-            ds.location_x.values,
-            ds.location_y.values,
-            ds.location_z.values,
-            strict=True,
-        )
-    }
+    locations = location_points(ds)
     with warnings.catch_warnings(), task("sweep again (--parameter-set)", "speeds") as bar:
         warnings.simplefilter("ignore", RuntimeWarning)  # the saved sweep's own flags
         new = sweep(

@@ -36,21 +36,18 @@ __all__ = [
 ]
 
 
-def kernel(offsets: np.ndarray, nperseg: int, fs: float, window: str = "hann") -> np.ndarray:
-    """Spectral kernel of a Welch estimate, K(Δf) = |Σ w[n] e^{−i2πΔf n/fs}|² / (fs Σ w²).
+def window_transform(offsets, nperseg: int, fs: float, window: str = "hann") -> np.ndarray:
+    """Complex spectral window W(Δf) = Σ_{n<N} w[n] e^{−i2πΔf n/fs} [-].
 
-    ∫K dΔf = 1 (Parseval), so E[Ŝ(f)] = ∫ G(ν) K(f − ν) dν for a stationary
-    process of one-sided PSD G (aliasing and the negative-frequency image
-    ignored) and a line of power P at f₀ contributes P·K(f − f₀).  [1/Hz]
-
-    For the (periodic) Hann window the sum is in closed form,
-    W(θ) = ½D(θ) − ¼D(θ − 2π/N) − ¼D(θ + 2π/N) with the Dirichlet sum
-    D(φ) = Σ_{n<N} e^{−iφn} = (1 − e^{−iφN})/(1 − e^{−iφ}) (Harris 1978), so a
-    kernel costs O(1) per offset instead of O(N); other windows are summed.
+    For the periodic Hann window in closed form, ½D(θ) − ¼D(θ − 2π/N) −
+    ¼D(θ + 2π/N), θ = 2πΔf/fs, with the Dirichlet sum
+    D(φ) = Σ_{n<N} e^{−iφn} = (1 − e^{−iφN})/(1 − e^{−iφ}) (Harris 1978);
+    other scipy windows (``scipy.signal.get_window``) are summed directly.
+    |W|²/(fs Σw²) is :func:`rideq.measure.estimate.kernel`.
     """
     offs = np.asarray(offsets, dtype=float)
+    N = int(nperseg)
     if window == "hann":
-        N = nperseg
         th = 2 * np.pi * offs / fs
 
         def dirichlet(phi):
@@ -60,12 +57,32 @@ def kernel(offsets: np.ndarray, nperseg: int, fs: float, window: str = "hann") -
             return np.where(small, N, val)
 
         step = 2 * np.pi / N
-        W = 0.5 * dirichlet(th) - 0.25 * dirichlet(th - step) - 0.25 * dirichlet(th + step)
-        return np.abs(W) ** 2 / (fs * 0.375 * N)  # Σ w² = 3N/8 for the periodic Hann
-    w = signal.get_window(window, nperseg)
-    n = np.arange(nperseg)
-    ph = np.exp(-2j * np.pi * np.multiply.outer(offs, n) / fs)
-    return np.abs(ph @ w) ** 2 / (fs * np.sum(w**2))
+        return 0.5 * dirichlet(th) - 0.25 * dirichlet(th - step) - 0.25 * dirichlet(th + step)
+    w = signal.get_window(window, N)
+    n = np.arange(N)
+    flat = offs.reshape(-1)
+    out = np.empty(flat.size, dtype=complex)
+    for i in range(0, flat.size, 4096):  # bounded memory
+        ph = np.exp(-2j * np.pi * np.multiply.outer(flat[i : i + 4096], n) / fs)
+        out[i : i + 4096] = ph @ w
+    return out.reshape(offs.shape)
+
+
+def kernel(offsets: np.ndarray, nperseg: int, fs: float, window: str = "hann") -> np.ndarray:
+    """Spectral kernel of a Welch estimate, K(Δf) = |Σ w[n] e^{−i2πΔf n/fs}|² / (fs Σ w²).
+
+    ∫K dΔf = 1 (Parseval), so E[Ŝ(f)] = ∫ G(ν) K(f − ν) dν for a stationary
+    process of one-sided PSD G (aliasing and the negative-frequency image
+    ignored) and a line of power P at f₀ contributes P·K(f − f₀).  [1/Hz]
+
+    The sum is :func:`window_transform` (for the periodic Hann window in closed
+    form: O(1) per offset instead of O(N)); other windows are summed.
+    """
+    if window == "hann":
+        w2 = 0.375 * nperseg  # Σ w² = 3N/8 for the periodic Hann
+    else:
+        w2 = float(np.sum(signal.get_window(window, nperseg) ** 2))
+    return np.abs(window_transform(offsets, nperseg, fs, window)) ** 2 / (fs * w2)
 
 
 @lru_cache(maxsize=32)

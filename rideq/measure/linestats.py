@@ -53,6 +53,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy import signal
 
+from .estimate import window_transform
+
 __all__ = [
     "LineStatistics",
     "window_transform",
@@ -75,38 +77,6 @@ class LineStatistics(NamedTuple):
     expected: np.ndarray
     dof: np.ndarray
     rho: np.ndarray
-
-
-def window_transform(offsets, nperseg: int, fs: float, window: str = "hann") -> np.ndarray:
-    """Complex spectral window W(Δf) = Σ_{n<N} w[n] e^{−i2πΔf n/fs} [-].
-
-    For the periodic Hann window in closed form, ½D(θ) − ¼D(θ − 2π/N) −
-    ¼D(θ + 2π/N), θ = 2πΔf/fs, with the Dirichlet sum
-    D(φ) = Σ_{n<N} e^{−iφn} = (1 − e^{−iφN})/(1 − e^{−iφ}) (Harris 1978);
-    other scipy windows (``scipy.signal.get_window``) are summed directly.
-    |W|²/(fs Σw²) is :func:`rideq.measure.estimate.kernel`.
-    """
-    offs = np.asarray(offsets, dtype=float)
-    N = int(nperseg)
-    if window == "hann":
-        th = 2 * np.pi * offs / fs
-
-        def dirichlet(phi):
-            den = 1 - np.exp(-1j * phi)
-            small = np.abs(den) < 1e-9
-            val = (1 - np.exp(-1j * phi * N)) / np.where(small, 1.0, den)
-            return np.where(small, N, val)
-
-        step = 2 * np.pi / N
-        return 0.5 * dirichlet(th) - 0.25 * dirichlet(th - step) - 0.25 * dirichlet(th + step)
-    w = signal.get_window(window, N)
-    n = np.arange(N)
-    flat = offs.reshape(-1)
-    out = np.empty(flat.size, dtype=complex)
-    for i in range(0, flat.size, 4096):  # bounded memory
-        ph = np.exp(-2j * np.pi * np.multiply.outer(flat[i : i + 4096], n) / fs)
-        out[i : i + 4096] = ph @ w
-    return out.reshape(offs.shape)
 
 
 def _window_values(nperseg: int, window: str) -> np.ndarray:

@@ -40,6 +40,7 @@ import pandas as pd
 import xarray as xr
 
 from ..errors import InputError
+from ..schema import location_points
 from . import figures as F
 from .html import escape, figure_data_uri, html_page, html_table
 
@@ -369,16 +370,7 @@ def _vehicle_section(ds: xr.Dataset, vehicle, notes: list[str]) -> str:
             f"<li><b>{escape(k)}</b>: {escape(v)}</li>" for k, v in vehicle.assumptions.items()
         )
         parts.append(f"<h3>Assumptions</h3><ul>{items}</ul>")
-    locs = [
-        [str(n), float(x), float(y), float(z)]
-        for n, x, y, z in zip(
-            ds.location.values,
-            ds.location_x.values,
-            ds.location_y.values,
-            ds.location_z.values,
-            strict=True,
-        )
-    ]
+    locs = [[n, *p] for n, p in location_points(ds).items()]
     parts.append(
         "<h3>Output locations</h3>"
         + _table(["location", "x [m]", "y [m]", "z above c.g. [m]"], locs)
