@@ -43,9 +43,11 @@ K, Bk, Bc, dofs, inputs, wheel_positions, speed, symmetric of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+
+from .model.system import coupled_blocks
 
 __all__ = [
     "Receptance",
@@ -105,6 +107,8 @@ class Receptance:
     speed: float
     F: np.ndarray
     phase: np.ndarray
+    #: stability of the baseline's uncoupled blocks, filled on demand (:func:`_stable`)
+    stability: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 def _dynamic(K, C, M, w):
@@ -198,15 +202,51 @@ def touched_dofs(base: Receptance, lin) -> tuple[np.ndarray, np.ndarray, np.ndar
     return np.flatnonzero(hit), old, new
 
 
-def _stable(lin) -> bool:
-    """Passive (M ≻ 0, C and K symmetric positive semi-definite: no mode grows) or
-    every eigenvalue with Re λ < 1e-9·max(1, |λ|) (as the engine decides)."""
+def _stable(lin, changed: np.ndarray | None = None, base: Receptance | None = None) -> bool:
+    """Whether the trial ``lin`` has a stationary response, decided per uncoupled
+    block of its DOFs (:func:`rideq.model.system.coupled_blocks`), as the engine
+    decides: a block is stable when passive (M, C, K symmetric, C and K positive
+    semi-definite: no mode grows) or when every eigenvalue of it has
+    Re λ < 1e-9·max(1, |λ|).
+
+    ``changed`` (trial DOF positions the modification touches or adds) with its
+    baseline ``base``: a block without a changed DOF has the baseline's rows and
+    columns unchanged — it is a union of the baseline's blocks — and is as stable
+    as those (decided once per baseline)."""
     M, C, K = lin.M, lin.C, lin.K
-    if lin.symmetric and np.array_equal(C, C.T) and np.array_equal(K, K.T):
-        tol = 1e-12 * M.shape[0]
+    blocks = coupled_blocks(M, C, K)
+    if changed is not None and base is not None:
+        hit = np.zeros(M.shape[0], dtype=bool)
+        hit[changed] = True
+        if not all(_baseline_stable(base, lin, b) for b in blocks if not hit[b].any()):
+            return False
+        blocks = [b for b in blocks if hit[b].any()]
+    return all(_block_stable(M[np.ix_(b, b)], C[np.ix_(b, b)], K[np.ix_(b, b)]) for b in blocks)
+
+
+def _baseline_stable(base: Receptance, lin, block: np.ndarray) -> bool:
+    """Stability of the baseline blocks that make up an unchanged trial block."""
+    memo = base.stability
+    pos = {d: i for i, d in enumerate(base.dofs)}
+    idx = np.array([pos[lin.dofs[i]] for i in block], dtype=int)
+    ok = True
+    for b in coupled_blocks(base.M, base.C, base.K):
+        if np.isin(b, idx).any():
+            key = b.tobytes()
+            if key not in memo:
+                memo[key] = _block_stable(
+                    base.M[np.ix_(b, b)], base.C[np.ix_(b, b)], base.K[np.ix_(b, b)]
+                )
+            ok = ok and memo[key]
+    return ok
+
+
+def _block_stable(M, C, K) -> bool:
+    n = M.shape[0]
+    if np.array_equal(M, M.T) and np.array_equal(C, C.T) and np.array_equal(K, K.T):
+        tol = 1e-12 * n
         if all(np.linalg.eigvalsh(X).min() >= -tol * max(np.abs(X).max(), 1e-300) for X in (C, K)):
             return True
-    n = M.shape[0]
     try:
         Minv = np.linalg.inv(M)
     except np.linalg.LinAlgError:
@@ -328,7 +368,7 @@ def coupled_response(
         return None
     P, old, new = t
     k, a = P.size, new.size
-    if k + a > max_rank or not _stable(lin):
+    if k + a > max_rank or not _stable(lin, np.concatenate([old[P], new]), base):
         return None
     w = base.w
     rows = np.asarray(rows, dtype=float)

@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import stats
+from scipy import special
 
 from rideq.comfort._spectral import (
     ComfortArray,
@@ -124,7 +124,7 @@ def _chi2_percentile(rms: NDArray, nu: NDArray, p: float) -> NDArray[np.float64]
     rms = np.asarray(rms, dtype=float)
     nu = np.asarray(nu, dtype=float)
     with np.errstate(invalid="ignore", divide="ignore"):
-        factor = np.sqrt(stats.chi2.ppf(p, nu) / nu)
+        factor = np.sqrt(2 * special.gammaincinv(nu / 2, p) / nu)  # χ²_ν quantile / ν
     return np.where(rms > 0, rms * np.nan_to_num(factor, nan=1.0), 0.0)
 
 

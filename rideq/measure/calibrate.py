@@ -63,6 +63,7 @@ from .residual import (
     MODEL_FORM_DB,
     MeasuredSpectrum,
     comb_wavelengths,
+    gamma_sf,
     goodness_of_fit,
     log_spectral_distance,
     predict,
@@ -1040,9 +1041,7 @@ def _gof(problem: _Problem, preds, n_params: int) -> dict:
     D = sum(g["deviance"] for g in parts)
     mean = max(sum(g["expected"] for g in parts) - n_params, 1.0)
     var = sum(g["sd"] ** 2 for g in parts)
-    from scipy import stats
-
-    p = float(stats.gamma.sf(D, mean * mean / var, scale=var / mean))
+    p = gamma_sf(D, mean * mean / var, var / mean)
     return {"deviance": D, "expected": mean, "sd": math.sqrt(var), "p_value": p}
 
 

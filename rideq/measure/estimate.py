@@ -19,9 +19,8 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from scipy import signal
 
-from ..simulate.spectral import WelchEstimate, equivalent_dof, welch
+from ..simulate.spectral import WelchEstimate, equivalent_dof, welch, window_values
 
 __all__ = [
     "WelchEstimate",
@@ -42,7 +41,7 @@ def window_transform(offsets, nperseg: int, fs: float, window: str = "hann") -> 
     For the periodic Hann window in closed form, ½D(θ) − ¼D(θ − 2π/N) −
     ¼D(θ + 2π/N), θ = 2πΔf/fs, with the Dirichlet sum
     D(φ) = Σ_{n<N} e^{−iφn} = (1 − e^{−iφN})/(1 − e^{−iφ}) (Harris 1978);
-    other scipy windows (``scipy.signal.get_window``) are summed directly.
+    other windows (:func:`rideq.simulate.spectral.window_values`) are summed directly.
     |W|²/(fs Σw²) is :func:`rideq.measure.estimate.kernel`.
     """
     offs = np.asarray(offsets, dtype=float)
@@ -58,7 +57,7 @@ def window_transform(offsets, nperseg: int, fs: float, window: str = "hann") -> 
 
         step = 2 * np.pi / N
         return 0.5 * dirichlet(th) - 0.25 * dirichlet(th - step) - 0.25 * dirichlet(th + step)
-    w = signal.get_window(window, N)
+    w = window_values(window, N)
     n = np.arange(N)
     flat = offs.reshape(-1)
     out = np.empty(flat.size, dtype=complex)
@@ -81,7 +80,7 @@ def kernel(offsets: np.ndarray, nperseg: int, fs: float, window: str = "hann") -
     if window == "hann":
         w2 = 0.375 * nperseg  # Σ w² = 3N/8 for the periodic Hann
     else:
-        w2 = float(np.sum(signal.get_window(window, nperseg) ** 2))
+        w2 = float(np.sum(window_values(window, nperseg) ** 2))
     return np.abs(window_transform(offsets, nperseg, fs, window)) ** 2 / (fs * w2)
 
 

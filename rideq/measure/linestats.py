@@ -51,8 +51,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy import signal
 
+from ..simulate.spectral import window_values
 from .estimate import window_transform
 
 __all__ = [
@@ -80,7 +80,7 @@ class LineStatistics(NamedTuple):
 
 
 def _window_values(nperseg: int, window: str) -> np.ndarray:
-    return signal.get_window(window, nperseg)
+    return window_values(window, nperseg)
 
 
 def _checked_grid(f, psd, fs, nperseg, segments, noverlap, max_lag):

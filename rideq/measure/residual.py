@@ -23,8 +23,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import special, stats
-from scipy.signal import find_peaks
+from scipy import special
 
 from ..coupling import coupled_response, receptance
 from ..excitation import input_psds, track_response, wheel_line_powers
@@ -37,6 +36,7 @@ from .estimate import (
     welch_grid,
     welch_smear,
 )
+from .peaks import find_peaks
 
 __all__ = [
     "MeasuredSpectrum",
@@ -50,6 +50,7 @@ __all__ = [
     "floor_density",
     "goodness_of_fit",
     "effective_dof",
+    "gamma_sf",
     "MODEL_FORM_DB",
     "comb_wavelengths",
     "LINE_CORRELATION",
@@ -312,19 +313,29 @@ LINE_CORRELATION = {"hann": (4 / 9, 1 / 36)}
 MODEL_FORM_DB = 0.5
 
 
+def gamma_sf(x: float, shape: float, scale: float) -> float:
+    """P(X ≥ x) for X Gamma-distributed with ``shape`` and ``scale``: Q(shape, x/scale),
+    the regularised upper incomplete gamma function (``scipy.stats.gamma.sf``)."""
+    return float(special.gammaincc(shape, x / scale))
+
+
 def effective_dof(dof, model_db: float = MODEL_FORM_DB) -> np.ndarray:
     """ν_eff with Var ln(χ²_ν_eff/ν_eff) = Var ln(χ²_ν/ν) + (model_db·ln10/10)²:
-    ψ'(ν_eff/2) = ψ'(ν/2) + s² solved by Newton on ln a (ψ' decreasing, convex)."""
+    ψ'(ν_eff/2) = ψ'(ν/2) + s² solved by Newton on ln a (ψ' decreasing, convex).
+
+    A record's lines share a few distinct ν (the Welch ν, half of it at the mean
+    and Nyquist lines): the equation is solved once per distinct value."""
     nu = np.asarray(dof, dtype=float)
     s2 = (model_db * math.log(10) / 10) ** 2
     if s2 == 0:
         return nu
-    target = special.polygamma(1, nu / 2) + s2
+    values, inverse = np.unique(nu, return_inverse=True)
+    target = special.polygamma(1, values / 2) + s2
     a = np.maximum(1 / target, 0.05)  # ψ'(a) ≈ 1/a for large a
     for _ in range(60):
         f = special.polygamma(1, a) - target
         a = np.clip(a - f / special.polygamma(2, a), 1e-3, None)
-    return 2 * a
+    return (2 * a)[inverse].reshape(nu.shape)
 
 
 def goodness_of_fit(
@@ -366,7 +377,7 @@ def goodness_of_fit(
     v = float(np.sum(var)) * infl
     D = float(np.sum(d))
     # Gamma with mean m and variance v: shape m²/v, scale v/m
-    p = float(stats.gamma.sf(D, m * m / v, scale=v / m))
+    p = gamma_sf(D, m * m / v, v / m)
     return {"deviance": D, "expected": m, "sd": math.sqrt(v), "p_value": p, "lines": int(S.size)}
 
 

@@ -302,7 +302,7 @@ class _Stamped:
     those bodies, valid for any model holding the same body objects at the same
     offsets."""
 
-    __slots__ = ("el", "layout", "idx", "calls", "laws")
+    __slots__ = ("el", "layout", "idx", "calls", "laws", "other", "adds", "wheels", "_flat")
 
     @classmethod
     def make(cls, el: Element, st0: _Assembly, rec: _Recorder, laws) -> _Stamped:
@@ -319,11 +319,30 @@ class _Stamped:
         ]
         self = cls()
         self.el, self.layout, self.idx, self.calls, self.laws = el, layout, idx, calls, laws
+        self.other = _is_other(calls, laws)
+        self.wheels = {ch[0] for what, ch, *_ in calls if what == "B"}  # its input wheels
+        # the matrix contributions law·a bᵀ on the rows and columns idx, as _Template adds
+        # them (the same products: bitwise the same sums), (what, law term, values)
+        self.adds = []
+        if not self.other:
+            for (what, _, a, b, _), law in zip(calls, laws, strict=True):
+                if what != "B":
+                    for lw in (0, 1):
+                        if law[0][lw]:
+                            self.adds.append((what, lw, (law[0][lw] * np.outer(a, b)).ravel()))
+        self._flat = {}
         return self
 
+    def flat(self, n: int) -> np.ndarray:
+        """Flat indices into an n×n matrix of the (idx × idx) block, row-major."""
+        got = self._flat.get(n)
+        if got is None:
+            got = self._flat[n] = (self.idx[:, None] * n + self.idx[None, :]).ravel()
+        return got
+
     @staticmethod
-    def lookup(memo: dict | None, el: Element, st0: _Assembly):
-        """(calls, laws) of ``el`` re-used in the model of ``st0``, or None."""
+    def find(memo: dict | None, el: Element, st0: _Assembly) -> _Stamped | None:
+        """The record of ``el`` if it is valid in the model of ``st0``, else None."""
         if memo is None:
             return None
         hit = memo["stamps"].get(id(el))
@@ -333,13 +352,19 @@ class _Stamped:
         for name, body, off in hit.layout:
             if bodies.get(name) is not body or offsets[name] != off:
                 return None
-        wheels = st0.model.wheels
-        if any(what == "B" and ch[0] not in wheels for what, ch, *_ in hit.calls):
+        if not hit.wheels.issubset(st0.model.wheels):
             return None  # let the element raise its own error
         memo["hits"] += 1
-        n, idx = st0.n, hit.idx
-        calls = []
-        for what, ch, a, b, vals in hit.calls:
+        return hit
+
+    def expand(self, n: int, inputs_only: bool = False):
+        """The recorded calls with their vectors on all n DOFs (only the input
+        calls with ``inputs_only``)."""
+        calls, idx = [], self.idx
+        for what, ch, a, b, vals in self.calls:
+            if inputs_only and what != "B":
+                calls.append(None)
+                continue
             fa = np.zeros(n)
             fa[idx] = a
             if b is None:
@@ -348,7 +373,15 @@ class _Stamped:
                 fb = np.zeros(n)
                 fb[idx] = b
             calls.append((what, ch, fa, fb, vals))
-        return calls, hit.laws
+        return calls
+
+
+def _is_other(calls, laws) -> bool:
+    """Whether an element's stamps follow another law of V than a + b/V (or give a
+    speed-dependent mass): such elements are stamped at every speed."""
+    return laws is None or any(
+        c[0] == "M" and law[0][1] for c, law in zip(calls, laws, strict=True)
+    )
 
 
 class _Template:
@@ -363,28 +396,49 @@ class _Template:
         inputs: dict[tuple[int, str], np.ndarray] = {}  # channel → (law, k|c, n)
         self.other: list[Element] = []
         memo = _REUSE.get()
+        # re-used stamps are added by np.add.at, which adds in index order: per matrix
+        # entry the contributions arrive in element order, as with fresh stamps
+        pending: dict[tuple[str, int], list] = {}
+
+        def flush():
+            for (what, lw), items in pending.items():
+                flat = np.concatenate([i for i, _ in items])
+                np.add.at(parts[what][lw].reshape(-1), flat, np.concatenate([v for _, v in items]))
+            pending.clear()
+
         for el in model.elements:
-            got = _Stamped.lookup(memo, el, st0)
-            if got is None:
-                calls, laws = _record(el, st0, memo)
+            hit = _Stamped.find(memo, el, st0)
+            if hit is not None and not hit.other:
+                flat = hit.flat(n)
+                for what, lw, vals in hit.adds:
+                    pending.setdefault((what, lw), []).append((flat, vals))
+                if not hit.wheels:
+                    continue  # no input matrices: nothing else to add
+                calls, laws = hit.expand(n, inputs_only=True), hit.laws
             else:
-                calls, laws = got
-            if laws is None or any(
-                c[0] == "M" and law[0][1] for c, law in zip(calls, laws, strict=True)
-            ):
-                self.other.append(el)  # another law of V (or a speed-dependent mass)
-                continue
-            for (what, ch, a, b, _), law in zip(calls, laws, strict=True):
+                flush()
+                if hit is None:
+                    calls, laws = _record(el, st0, memo)
+                else:
+                    calls, laws = hit.expand(n), hit.laws
+                if _is_other(calls, laws):
+                    self.other.append(el)  # another law of V (or a speed-dependent mass)
+                    continue
+            for call, law in zip(calls, laws, strict=True):
+                if call is None:
+                    continue
+                what, ch, a, b, _ = call
                 if what == "B":
                     arr = inputs.setdefault(ch, np.zeros((2, 2, n)))
                     for i, ab in enumerate(law):  # i: k then c
                         for lw in (0, 1):
                             if ab[lw]:
                                 arr[lw, i] += ab[lw] * a
-                else:
+                elif hit is None or hit.other:
                     for lw in (0, 1):
                         if law[0][lw]:
                             parts[what][lw] += law[0][lw] * np.outer(a, b)
+        flush()
         self.M = parts["M"][0]
         self.K0, self.K1 = parts["K"]
         self.C0, self.C1 = parts["C"]

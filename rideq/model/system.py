@@ -13,7 +13,47 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["LinearSystem", "ModelError"]
+__all__ = ["LinearSystem", "ModelError", "coupled_blocks"]
+
+
+def coupled_blocks(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> list[np.ndarray]:
+    """DOF index sets of the mutually uncoupled subsystems of M, C, K (e.g. the
+    vertical and the lateral motions of a vehicle on its centre line).
+
+    Two DOFs are coupled when M, C or K has a non-zero entry between them; the
+    blocks are the connected components of that graph, in order of their first
+    DOF (cached by coupling pattern; the caller gets copies)."""
+    n = M.shape[0]
+    linked = (M != 0) | (C != 0) | (K != 0)
+    linked = linked | linked.T | np.eye(n, dtype=bool)
+    key = (n, np.packbits(linked).tobytes())
+    if key not in _BLOCKS:
+        if len(_BLOCKS) > 64:
+            _BLOCKS.clear()
+        _BLOCKS[key] = _components(linked)
+    return [b.copy() for b in _BLOCKS[key]]
+
+
+_BLOCKS: dict[tuple[int, bytes], list[np.ndarray]] = {}  # coupling pattern → blocks
+
+
+def _components(linked: np.ndarray) -> list[np.ndarray]:
+    """Connected components of a symmetric boolean adjacency matrix (with its diagonal)."""
+    n = linked.shape[0]
+    reach = linked
+    while True:  # transitive closure by repeated squaring (≤ log2 n products)
+        r = reach.astype(float)  # (float: path counts never wrap round to zero)
+        nxt = (r @ r) > 0
+        if np.array_equal(nxt, reach):
+            break
+        reach = nxt
+    blocks, seen = [], np.zeros(n, dtype=bool)
+    for i in range(n):
+        if not seen[i]:
+            idx = np.flatnonzero(reach[i])
+            seen[idx] = True
+            blocks.append(idx)
+    return blocks
 
 
 class ModelError(ValueError):

@@ -14,13 +14,57 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal, stats
-from scipy.integrate import trapezoid
+from scipy import special
 
 from rideq import _validate as V
 from rideq.errors import InputError
 
-__all__ = ["WelchEstimate", "welch", "equivalent_dof", "welch_psd", "band_rms", "psd_rms"]
+__all__ = [
+    "WelchEstimate",
+    "welch",
+    "equivalent_dof",
+    "welch_psd",
+    "band_rms",
+    "psd_rms",
+    "window_values",
+    "chi2_ppf",
+]
+
+
+def chi2_ppf(p, nu) -> np.ndarray:
+    """Quantile of the χ² distribution with ν degrees of freedom, 2·P⁻¹(ν/2, p)
+    (P the regularised lower incomplete gamma function; what ``scipy.stats.chi2.ppf``
+    computes, without importing ``scipy.stats``)."""
+    return 2 * special.gammaincinv(np.asarray(nu, dtype=float) / 2, p)
+
+
+def window_values(window: str, nperseg: int) -> np.ndarray:
+    """Samples of a periodic (DFT-even) window of ``nperseg`` points [-].
+
+    ``"hann"`` is w[n] = ½ − ½ cos(2πn/N) (Harris 1978), formed here; any other
+    name is ``scipy.signal.get_window(window, N)`` (imported on that first use:
+    ``scipy.signal`` costs a calibration ~0.3 s of start-up)."""
+    if window == "hann":
+        return 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(nperseg) / nperseg)
+    from scipy import signal
+
+    return signal.get_window(window, nperseg)
+
+
+def _welch_mean(x: np.ndarray, fs: float, w: np.ndarray, step: int) -> np.ndarray:
+    """One-sided density-scaled Welch average of the full segments of ``x`` (each
+    segment's mean removed, windowed by ``w``, step ``step`` samples) [unit²/Hz]."""
+    n = w.size
+    segs = np.lib.stride_tricks.sliding_window_view(x, n)[::step]
+    acc = np.zeros(n // 2 + 1)
+    for i in range(0, segs.shape[0], 64):  # bounded memory
+        s = segs[i : i + 64]
+        acc += np.sum(np.abs(np.fft.rfft((s - s.mean(axis=1, keepdims=True)) * w)) ** 2, axis=0)
+    acc *= 2 / (fs * np.sum(w * w) * segs.shape[0])
+    acc[0] /= 2  # the mean line and (even N) the Nyquist line are not doubled
+    if n % 2 == 0:
+        acc[-1] /= 2
+    return acc
 
 
 @dataclass(frozen=True)
@@ -63,7 +107,7 @@ class WelchEstimate:
         """χ² confidence interval (lower, upper) of the true PSD at each line."""
         a = (1 - level) / 2
         nu = self.dof
-        return nu * self.psd / stats.chi2.ppf(1 - a, nu), nu * self.psd / stats.chi2.ppf(a, nu)
+        return nu * self.psd / chi2_ppf(1 - a, nu), nu * self.psd / chi2_ppf(a, nu)
 
     def db_sigma(self) -> np.ndarray:
         """Standard deviation of 10·log10 of the estimate, ≈ 4.343·√(2/ν) [dB]."""
@@ -111,10 +155,11 @@ def welch(
 
     Notes
     -----
-    ``scipy.signal.welch`` with ``detrend="constant"``, ``scaling="density"``,
-    ``return_onesided=True``.  The estimate is the true PSD convolved with the
-    window's spectral kernel (main lobe ±2/T_seg for Hann): at a resonance
-    narrower than that it underestimates the peak and overestimates the flanks
+    What ``scipy.signal.welch`` computes with ``detrend="constant"``,
+    ``scaling="density"``, ``return_onesided=True`` (tested equal), in numpy.
+    The estimate is the true PSD convolved with the window's spectral kernel
+    (main lobe ±2/T_seg for Hann): at a resonance narrower than that it
+    underestimates the peak and overestimates the flanks
     (:func:`rideq.measure.estimate.expected_welch` predicts it exactly).
     """
     x = np.asarray(x, dtype=float)
@@ -141,19 +186,12 @@ def welch(
     if not overlap < 1:
         raise InputError(f"overlap must be in [0, 1), got {overlap!r}")
     nover = int(round(overlap * nper))
-    f, p = signal.welch(
-        x,
-        fs,
-        window=window,
-        nperseg=nper,
-        noverlap=nover,
-        detrend="constant",
-        scaling="density",
-        return_onesided=True,
-    )
     step = nper - nover
     k = 1 + (x.size - nper) // step
-    nu = equivalent_dof(signal.get_window(window, nper), step, k)
+    win = window_values(window, nper)
+    f = np.fft.rfftfreq(nper, 1 / fs)
+    p = _welch_mean(x, fs, win, step)
+    nu = equivalent_dof(win, step, k)
     dof = np.full(f.shape, nu)
     dof[0] = nu / 2  # the mean line is real: half the degrees of freedom
     if nper % 2 == 0:
@@ -233,4 +271,4 @@ def psd_rms(f: ArrayLike, psd: ArrayLike, fmin: float = -math.inf, fmax: float =
     inner = (f > lo) & (f < hi)
     fg = np.concatenate([[lo], f[inner], [hi]])
     pg = np.interp(fg, f, p)
-    return float(np.sqrt(trapezoid(pg, fg)))
+    return float(np.sqrt(np.trapezoid(pg, fg)))

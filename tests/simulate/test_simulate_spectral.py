@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import trapezoid
 
 from rideq.simulate import band_rms, psd_rms, welch_psd
+from rideq.simulate.spectral import welch
 
 
 def test_welch_of_white_noise_has_the_one_sided_density():
@@ -61,3 +62,47 @@ def test_one_welch_estimator():
     P[1:-1] *= 2  # one-sided (nper even: Nyquist line single)
     np.testing.assert_allclose(p, P, rtol=1e-10)
     assert est.segments == len(segs)
+
+
+@pytest.mark.parametrize(
+    "n, nper, overlap, window",
+    [
+        (10_000, 256, 0.5, "hann"),
+        (10_001, 255, 0.3, "hann"),
+        (4_096, 4_096, 0.5, "hann"),
+        (5_000, 512, 0.0, "hamming"),
+        (7_777, 300, 0.75, "boxcar"),
+    ],
+)
+def test_welch_equals_scipy(n, nper, overlap, window):
+    """rideq's numpy Welch average is scipy.signal.welch (detrend constant, density,
+    one-sided), even and odd segment lengths, any overlap, any window."""
+    from scipy import signal
+
+    x = np.random.default_rng(n).normal(size=n) + 3.0 + np.linspace(0, 1, n)
+    est = welch(x, 100.0, window=window, nperseg=nper, overlap=overlap)
+    f, p = signal.welch(
+        x,
+        100.0,
+        window=window,
+        nperseg=nper,
+        noverlap=est.noverlap,
+        detrend="constant",
+        scaling="density",
+        return_onesided=True,
+    )
+    np.testing.assert_array_equal(est.frequency, f)
+    # both are sums of the same squares: rounding ~ segments × eps of the largest line (the
+    # mean line of a boxcar is itself rounding after the mean is removed)
+    tol = 1e-12 * max(est.segments, 1)
+    np.testing.assert_allclose(est.psd, p, rtol=tol, atol=tol * p.max())
+
+
+def test_chi2_ppf_is_scipy_stats():
+    from scipy import stats
+
+    from rideq.simulate.spectral import chi2_ppf
+
+    nu = np.array([0.5, 1, 2, 7.3, 40, 1e4])
+    for p in (0.05, 0.5, 0.95):
+        np.testing.assert_allclose(chi2_ppf(p, nu), stats.chi2.ppf(p, nu), rtol=1e-12)
