@@ -176,3 +176,50 @@ def test_falls_back_when_coupling_does_not_apply():
     lin1 = apply_effect(veh, None, "suspension_damping", role, CTX)[0].assemble(SPEED, sensor)
     assert coupled_response(base, lin1, row) is None
     assert coupled_response(base, lin1, row, max_solve_rank=4) is not None
+
+
+def _all_eigen_stable(lin) -> bool:
+    """The whole trial's state matrix, eigenvalues as the engine decides (no blocks)."""
+    n = lin.n
+    Minv = np.linalg.inv(lin.M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ lin.K, -Minv @ lin.C]])
+    ev = np.linalg.eigvals(A)
+    return bool(np.all(ev.real < 1e-9 * np.maximum(1.0, np.abs(ev))))
+
+
+def _negative_damping(lin, dof):
+    """``lin`` with the damping of DOF ``dof`` reversed (a mode of its block grows)."""
+    j = lin.dofs.index(dof)
+    C = lin.C.copy()
+    C[j, j] = -3 * abs(C[j, j])
+    return dataclasses.replace(lin, C=C)
+
+
+@pytest.mark.parametrize("lateral_grows", [False, True])
+@pytest.mark.parametrize("box_falls", [False, True])
+def test_blockwise_stability_decides_as_the_whole_state_matrix(lateral_grows, box_falls):
+    """Coupling decides the trial's stability per uncoupled block, the unchanged blocks
+    from the baseline: a vertical box on the coach (vertical and lateral motions
+    uncoupled) is refused exactly when the whole trial system has a growing mode —
+    the box on a negative spring, or a lateral mode of the baseline that grows (its
+    damping reversed), which the box does not touch."""
+    from rideq.vehicles.attachments import SuspendedMass
+
+    veh = rideq.load_vehicle("icf_gs")
+    sensor = {"sensor": (SENSOR[0], 0.0, veh.floor_height())}
+    lin0 = veh.assemble(SPEED, sensor)
+    box = SuspendedMass("box", 2.0, 1500.0, 7.0, 0.1, 0.0, veh.floor_height())
+    lin1 = veh.with_attachment(box).assemble(SPEED, sensor)
+    lateral = next(d for d in lin0.dofs if d.endswith(".y"))
+    if lateral_grows:
+        lin0, lin1 = _negative_damping(lin0, lateral), _negative_damping(lin1, lateral)
+    if box_falls:
+        i = lin1.dofs.index(next(d for d in lin1.dofs if d.startswith("box")))
+        K = lin1.K.copy()
+        K[i, i] -= 3 * K[i, i]
+        lin1 = dataclasses.replace(lin1, K=K)
+    base = receptance(lin0, F)
+    row = lin1.outputs[[lin1.output_index(f"{veh.family.carbody}.sensor.z")]]
+    y = coupled_response(base, lin1, row)
+    assert _all_eigen_stable(lin1) == (not lateral_grows and not box_falls)
+    assert (y is not None) == _all_eigen_stable(lin1)
