@@ -368,7 +368,7 @@ def coupled_response(
         return None
     P, old, new = t
     k, a = P.size, new.size
-    if k + a > max_rank or not _stable(lin, np.concatenate([old[P], new]), base):
+    if k + a > max_rank:
         return None
     w = base.w
     rows = np.asarray(rows, dtype=float)
@@ -385,6 +385,8 @@ def coupled_response(
         Tz, Tf = T[:, :k], T[:, k:]  # Z_aa⁻¹ Z_aP, Z_aa⁻¹ F_a
         ap = np.ix_(new, iP)
     if k == 0:  # nothing couples to the baseline: the new DOFs move on their own
+        if not _stable(lin, new, base):
+            return None
         y = y0 + _lm(Da, Tf) if a else y0
         return y.transpose(1, 0, 2)
     dF = F1[:k] - base.F[P]  # (k, K, nf)
@@ -398,6 +400,8 @@ def coupled_response(
         rws += [lin.K[ap], lin.C[ap], lin.M[ap]]
     U, V = _basis(cols, 1), _basis(rws, 0)  # (k, r_u), (k, r_v)
     if max(U.shape[1], V.shape[1]) > max_solve_rank:
+        return None
+    if not _stable(lin, np.concatenate([old[P], new]), base):  # (after the cheap refusals)
         return None
     S = _mkc(w, U.T @ blk[0] @ V, U.T @ blk[1] @ V, U.T @ blk[2] @ V)  # Uᵀ ΔZ_PP V
     if a:

@@ -57,6 +57,7 @@ from .._progress import report
 from ..effects import FitContext, applicable, apply_effect, get_effect
 from ..errors import InputError
 from ..model.assembler import reuse_stamps
+from ..model.system import coupled_blocks
 from .artefacts import exclusion_mask, spectrum_lines
 from .residual import (
     ENBW_BINS,
@@ -958,6 +959,11 @@ def _fit_all(
         report(k, len(names))  # progress on the terminal when the CLI opened a task
         eff = get_effect(name)
         for fixed in eff.choices(ctx):
+            unseen = _unseen(problem, name, fixed, eff.fit_starts(ctx, fixed), chain)
+            if unseen:
+                if chain == ():
+                    skipped.append({"name": name, "variant": _jsonable(fixed), "reason": unseen})
+                continue
             stop = min(bic_stop, best + INDISTINGUISHABLE_IC) if LEADER_STOP else bic_stop
             try:
                 cand = _fit(
@@ -981,6 +987,65 @@ def _fit_all(
             cands.append(cand)
     report(len(names), len(names))
     return cands
+
+
+def _unseen(problem, name: str, fixed: dict, starts: list[dict], chain=()) -> str | None:
+    """Why the variant ``fixed`` of effect ``name`` cannot change any prediction of
+    ``problem`` (None when it can, or when that is not certain).
+
+    Structural and exact: at every start, the DOFs the effect changes or adds (rows
+    and columns of M, C, K and the input matrices that differ from the model it
+    extends) all lie in uncoupled blocks (:func:`rideq.model.system.coupled_blocks`)
+    that hold no DOF the sensor reads — e.g. a lateral suspension element on a
+    vertical record of a vehicle whose vertical and lateral motions are uncoupled.
+    A start that changes nothing (a scale of 1) decides nothing; track-side effects
+    and effects that move the output are always seen."""
+    if problem.base_psd is not None or not starts:
+        return None
+    veh, trk = problem.vehicle, problem.track
+    for n, params in chain:
+        veh, trk, _ = apply_effect(veh, trk, n, params, problem.context)
+    decided = False
+    for start in starts:
+        try:
+            v2, _, out = apply_effect(veh, trk, name, {**fixed, **start}, problem.context)
+        except (InputError, ValueError):
+            return None
+        if v2 is veh or out is not None:
+            return None
+        for m in problem.spectra:
+            seen = _seen_dofs(veh, v2, m)
+            if seen:
+                return None
+            decided = decided or seen is False  # (None: this start changes nothing)
+    if not decided:
+        return None
+    return "acts only on motions uncoupled from the measured direction (no line can change)"
+
+
+def _seen_dofs(v1, v2, m) -> bool | None:
+    """Whether trial ``v2`` changes a DOF in a block the sensor of ``m`` reads (True),
+    changes DOFs only elsewhere (False), or changes nothing (None)."""
+    x, y, z = m.position
+    z = v1.floor_height() if z is None else z
+    a = v1.assemble(m.speed, {"sensor": (x, y, z)})
+    b = v2.assemble(m.speed, {"sensor": (x, y, z)})
+    if not set(a.dofs) <= set(b.dofs) or tuple(a.inputs) != tuple(b.inputs):
+        return True  # not a plain extension: do not decide
+    old = np.array([b.dofs.index(d) for d in a.dofs], dtype=int)
+    changed = np.ones(len(b.dofs), dtype=bool)  # the new DOFs
+    changed[old] = False
+    for X, Y in ((a.M, b.M), (a.C, b.C), (a.K, b.K)):
+        d = Y[np.ix_(old, old)] != X
+        changed[old] |= d.any(axis=0) | d.any(axis=1)
+    for X, Y in ((a.Bk, b.Bk), (a.Bc, b.Bc)):
+        changed[old] |= (Y[old] != X).any(axis=1)
+    if not changed.any():
+        return None
+    row = b.outputs[b.output_index(f"{v2.family.carbody}.sensor.{m.direction}")]
+    read = row != 0
+    blocks = coupled_blocks(b.M, b.C, b.K)
+    return any(changed[blk].any() and read[blk].any() for blk in blocks)
 
 
 def _forward_selection(problem, names, ctx, base, skipped, threshold, max_effects):
