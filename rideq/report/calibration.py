@@ -280,7 +280,7 @@ def _result_html(d: dict, result) -> str:
     if d["not_applicable"]:
         chosen += (
             "<p class='note'>Not applicable to this vehicle/record: "
-            + "; ".join(f"{escape(x['name'])} ({escape(x['reason'])})" for x in d["not_applicable"])
+            + "; ".join(f"{escape(_variant(x))} ({escape(x['reason'])})" for x in d["not_applicable"])
             + "</p>"
         )
     return chosen
@@ -421,7 +421,7 @@ def calibration_console(result) -> list[str]:
             f"{sc[ft['scales_with_speed']]}"
         )
     if d["not_applicable"]:
-        out.append("  not applicable: " + ", ".join(x["name"] for x in d["not_applicable"]))
+        out.append("  not applicable: " + ", ".join(_variant(x) for x in d["not_applicable"]))
     for c in d["candidates"][:4]:
         top = f" (on top of {'+'.join(c['on_top_of'])})" if c["on_top_of"] else ""
         out.append(
@@ -452,3 +452,10 @@ def _artefact_text(a: dict) -> str:
     if a["kind"] == "drift":
         return f"drift {a['change_m_s2']:+.3g} m/s² over the record (detrended per segment){where}"
     return f"{a['kind']}{where}"
+
+
+def _variant(entry: dict) -> str:
+    """An effect of the not-applicable list with its variant, e.g.
+    ``suspension_damping[element=secondary_lateral]``."""
+    v = entry.get("variant") or {}
+    return entry["name"] + ("[" + ", ".join(f"{k}={x}" for k, x in v.items()) + "]" if v else "")
