@@ -280,7 +280,9 @@ def _result_html(d: dict, result) -> str:
     if d["not_applicable"]:
         chosen += (
             "<p class='note'>Not applicable to this vehicle/record: "
-            + "; ".join(f"{escape(_variant(x))} ({escape(x['reason'])})" for x in d["not_applicable"])
+            + "; ".join(
+                f"{escape(_variant(x))} ({escape(x['reason'])})" for x in d["not_applicable"]
+            )
             + "</p>"
         )
     return chosen
