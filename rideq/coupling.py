@@ -370,10 +370,23 @@ def coupled_response(
     k, a = P.size, new.size
     if k + a > max_rank:
         return None
+    iP = old[P]
+    ap = np.ix_(new, iP)
+    if k:  # the factored change first: refuse a rank above the limit before any work
+        PP = np.ix_(P, P)
+        blk = (lin.K[np.ix_(iP, iP)] - base.K[PP], lin.C[np.ix_(iP, iP)] - base.C[PP])
+        blk += (lin.M[np.ix_(iP, iP)] - base.M[PP],)
+        cols, rws = list(blk), list(blk)
+        if a:
+            pa = np.ix_(iP, new)
+            cols += [lin.K[pa], lin.C[pa], lin.M[pa]]
+            rws += [lin.K[ap], lin.C[ap], lin.M[ap]]
+        U, V = _basis(cols, 1), _basis(rws, 0)  # (k, r_u), (k, r_v)
+        if max(U.shape[1], V.shape[1]) > max_solve_rank:
+            return None
     w = base.w
     rows = np.asarray(rows, dtype=float)
     Do, Da = rows[:, old], rows[:, new]
-    iP = old[P]
     sel = np.concatenate([iP, new])
     F1 = _forces(lin.Bk[sel], lin.Bc[sel], lin.inputs, base.delays, base.kinds, w, base.phase)
     F1 = F1.transpose(2, 0, 1)  # (k + a, K, nf)
@@ -383,24 +396,12 @@ def coupled_response(
         if T is None:
             return None
         Tz, Tf = T[:, :k], T[:, k:]  # Z_aa⁻¹ Z_aP, Z_aa⁻¹ F_a
-        ap = np.ix_(new, iP)
     if k == 0:  # nothing couples to the baseline: the new DOFs move on their own
         if not _stable(lin, new, base):
             return None
         y = y0 + _lm(Da, Tf) if a else y0
         return y.transpose(1, 0, 2)
     dF = F1[:k] - base.F[P]  # (k, K, nf)
-    PP = np.ix_(P, P)
-    blk = (lin.K[np.ix_(iP, iP)] - base.K[PP], lin.C[np.ix_(iP, iP)] - base.C[PP])
-    blk += (lin.M[np.ix_(iP, iP)] - base.M[PP],)
-    cols, rws = list(blk), list(blk)
-    if a:
-        pa = np.ix_(iP, new)
-        cols += [lin.K[pa], lin.C[pa], lin.M[pa]]
-        rws += [lin.K[ap], lin.C[ap], lin.M[ap]]
-    U, V = _basis(cols, 1), _basis(rws, 0)  # (k, r_u), (k, r_v)
-    if max(U.shape[1], V.shape[1]) > max_solve_rank:
-        return None
     if not _stable(lin, np.concatenate([old[P], new]), base):  # (after the cheap refusals)
         return None
     S = _mkc(w, U.T @ blk[0] @ V, U.T @ blk[1] @ V, U.T @ blk[2] @ V)  # Uᵀ ΔZ_PP V
