@@ -54,6 +54,7 @@ __all__ = [
     "receptance",
     "coupled_response",
     "touched_dofs",
+    "stable",
     "MAX_RANK",
     "MAX_SOLVE_RANK",
 ]
@@ -107,7 +108,7 @@ class Receptance:
     speed: float
     F: np.ndarray
     phase: np.ndarray
-    #: stability of the baseline's uncoupled blocks, filled on demand (:func:`_stable`)
+    #: stability of the baseline's uncoupled blocks, filled on demand (:func:`stable`)
     stability: dict = field(default_factory=dict, compare=False, repr=False)
 
 
@@ -202,7 +203,7 @@ def touched_dofs(base: Receptance, lin) -> tuple[np.ndarray, np.ndarray, np.ndar
     return np.flatnonzero(hit), old, new
 
 
-def _stable(lin, changed: np.ndarray | None = None, base: Receptance | None = None) -> bool:
+def stable(lin, changed: np.ndarray | None = None, base: Receptance | None = None) -> bool:
     """Whether the trial ``lin`` has a stationary response, decided per uncoupled
     block of its DOFs (:func:`rideq.model.system.coupled_blocks`), as the engine
     decides: a block is stable when passive (M, C, K symmetric, C and K positive
@@ -397,12 +398,12 @@ def coupled_response(
             return None
         Tz, Tf = T[:, :k], T[:, k:]  # Z_aa⁻¹ Z_aP, Z_aa⁻¹ F_a
     if k == 0:  # nothing couples to the baseline: the new DOFs move on their own
-        if not _stable(lin, new, base):
+        if not stable(lin, new, base):
             return None
         y = y0 + _lm(Da, Tf) if a else y0
         return y.transpose(1, 0, 2)
     dF = F1[:k] - base.F[P]  # (k, K, nf)
-    if not _stable(lin, np.concatenate([old[P], new]), base):  # (after the cheap refusals)
+    if not stable(lin, np.concatenate([old[P], new]), base):  # (after the cheap refusals)
         return None
     S = _mkc(w, U.T @ blk[0] @ V, U.T @ blk[1] @ V, U.T @ blk[2] @ V)  # Uᵀ ΔZ_PP V
     if a:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import special
 
-from ..coupling import coupled_response, receptance
+from ..coupling import coupled_response, receptance, stable
 from ..excitation import input_psds, track_response, wheel_line_powers
 from ..response import frequency_response
 from .estimate import (
@@ -199,19 +199,36 @@ def predict(
     if coupling is not None:
         random_part = _coupled_part(coupling, lin, row, random, meas, lines)
     if random_part is None:
-        random_part = _engine_part(lin, row, random, meas, lines)
+        random_part = _engine_part(lin, row, random, meas, lines, checked=coupling is None)
     if cache is not None:
         cache.update(lin=lin, row=row, random=random_part)
     return random_part + _line_part(lin, track, row, meas, lines)
 
 
-def _engine_part(lin, row, random, meas: MeasuredSpectrum, lines) -> np.ndarray:
-    """Expected estimate of the random part through the sweep kernel."""
+def _engine_part(lin, row, random, meas: MeasuredSpectrum, lines, checked=True) -> np.ndarray:
+    """Expected estimate of the random part through the sweep kernel, or with
+    ``checked=False`` (the evaluations inside a fit, where receptance coupling does
+    not apply) through the engine's responses without its a-posteriori accuracy
+    check — the trial's stability still decided (NaN if it has none) — as coupling
+    itself does; every reported number is computed ``checked``."""
+    if not checked:
+        if not stable(lin):
+            return np.full(np.shape(lines), np.nan)
 
-    def model_psd(fg):
-        # the sweep kernel itself (NaN, never a finite wrong number, if the model is
-        # unstable or its solve fails the accuracy check)
-        return track_response(lin, random, np.asarray(fg, dtype=float), rows=row).psd[0]
+        def model_psd(fg):
+            fg = np.asarray(fg, dtype=float)
+            Y = frequency_response(lin, fg, "acceleration", rows=row)
+            g = np.zeros(fg.size)
+            for k, s in input_psds(lin, random, fg).items():
+                g += (Y[k][:, 0].real ** 2 + Y[k][:, 0].imag ** 2) * s
+            return g
+
+    else:
+
+        def model_psd(fg):
+            # the sweep kernel itself (NaN, never a finite wrong number, if the model is
+            # unstable or its solve fails the accuracy check)
+            return track_response(lin, random, np.asarray(fg, dtype=float), rows=row).psd[0]
 
     return expected_welch(model_psd, lines, meas.estimate)
 
