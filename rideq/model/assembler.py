@@ -302,36 +302,45 @@ class _Stamped:
     those bodies, valid for any model holding the same body objects at the same
     offsets."""
 
-    __slots__ = ("el", "layout", "idx", "calls", "laws", "other", "adds", "wheels", "_flat")
+    __slots__ = ("el", "layout", "idx", "calls", "laws", "other", "adds", "wheels", "_flat", "_raw")
 
     @classmethod
     def make(cls, el: Element, st0: _Assembly, rec: _Recorder, laws) -> _Stamped:
-        layout = tuple(
+        """The record, its blocks formed on its first re-use (:meth:`_complete`): most
+        elements of a fit's trial vehicles are new every time and never re-used."""
+        self = cls()
+        self.el, self.laws = el, laws
+        self.layout = tuple(
             (name, st0.model.bodies[name], st0.offsets[name]) for name in sorted(rec.touched)
         )
+        self.wheels = {ch[0] for what, ch, *_ in rec.calls if what == "B"}  # its input wheels
+        self._raw = rec.calls
+        return self
+
+    def _complete(self) -> None:
+        calls = self._raw
         idx = np.concatenate(
-            [np.arange(off, off + len(b.dof_names)) for _, b, off in layout] or [np.zeros(0, int)]
+            [np.arange(off, off + len(b.dof_names)) for _, b, off in self.layout]
+            or [np.zeros(0, int)]
         )
         # rows_only elements: their vectors vanish outside the bodies they read
-        calls = [
+        self.calls = [
             (what, ch, a[idx], None if b is None else b[idx], vals)
-            for what, ch, a, b, vals in rec.calls
+            for what, ch, a, b, vals in calls
         ]
-        self = cls()
-        self.el, self.layout, self.idx, self.calls, self.laws = el, layout, idx, calls, laws
-        self.other = _is_other(calls, laws)
-        self.wheels = {ch[0] for what, ch, *_ in calls if what == "B"}  # its input wheels
+        self.idx = idx
+        self.other = _is_other(self.calls, self.laws)
         # the matrix contributions law·a bᵀ on the rows and columns idx, as _Template adds
         # them (the same products: bitwise the same sums), (what, law term, values)
         self.adds = []
         if not self.other:
-            for (what, _, a, b, _), law in zip(calls, laws, strict=True):
+            for (what, _, a, b, _), law in zip(self.calls, self.laws, strict=True):
                 if what != "B":
                     for lw in (0, 1):
                         if law[0][lw]:
                             self.adds.append((what, lw, (law[0][lw] * np.outer(a, b)).ravel()))
         self._flat = {}
-        return self
+        self._raw = None
 
     def flat(self, n: int) -> np.ndarray:
         """Flat indices into an n×n matrix of the (idx × idx) block, row-major."""
@@ -354,6 +363,8 @@ class _Stamped:
                 return None
         if not hit.wheels.issubset(st0.model.wheels):
             return None  # let the element raise its own error
+        if hit._raw is not None:
+            hit._complete()
         memo["hits"] += 1
         return hit
 
