@@ -383,8 +383,9 @@ class _Problem:
         self.model_db = MODEL_FORM_DB
         self._cache: dict = {}  # random responses by vehicle-side chain (model())
         self._nuis = None  # (10 log10 Ŝ, bounds of ln N) of nuisance()
-        # baseline receptances per measurement for model(fast=True)
-        self._coupling = [{"vehicle": vehicle} for _ in spectra]
+        # baseline receptances per measurement for model(fast=True), per baseline: the
+        # declared vehicle, or it with the vehicle-side effects of a chain but the last
+        self._coupling: dict[tuple, list[dict]] = {}
         self.context = {
             "position_m": spectra[0].position[0],
             "lateral_offset_m": spectra[0].position[1],
@@ -399,15 +400,19 @@ class _Problem:
         vehicle-side effects of the chain (``predict(cache=…)``): only their lines
         are computed.
 
-        ``fast``: vehicle-side effects by receptance coupling on the declared
-        vehicle (``predict(coupling=…)``, :mod:`rideq.coupling`), for the
-        evaluations inside a fit; every reported number is computed with
-        ``fast=False``, by the engine with its accuracy check."""
+        ``fast``: the last vehicle-side effect of the chain by receptance coupling
+        on the model it extends — the declared vehicle with the chain's other
+        vehicle-side effects, i.e. the effects kept so far in forward selection
+        (``predict(coupling=…)``, :mod:`rideq.coupling`) — for the evaluations inside
+        a fit; every reported number is computed with ``fast=False``, by the engine
+        with its accuracy check."""
         veh, trk, out = self.vehicle, self.track, None
         vkey = []
+        base, base_key = self.vehicle, ()  # the vehicle before the last vehicle-side effect
         for name, params in chain:
             v2, trk, o = apply_effect(veh, trk, name, params, self.context)
             if v2 is not veh:
+                base, base_key = veh, tuple(vkey)
                 vkey.append((name, tuple(sorted((k, repr(v)) for k, v in params.items()))))
             veh, out = v2, o or out
         fast = fast and veh is not self.vehicle  # the declared model itself: the engine
@@ -418,7 +423,12 @@ class _Problem:
         self._cache[key] = slot  # most recent last
         while len(self._cache) > 6:
             self._cache.pop(next(iter(self._cache)))
-        coupling = self._coupling if fast else [None] * len(self.spectra)
+        coupling = [None] * len(self.spectra)
+        if fast:  # a trial couples to the model it extends: the effects kept so far
+            coupling = self._coupling.pop(base_key, None) or [{"vehicle": base} for _ in slot]
+            self._coupling[base_key] = coupling  # most recent last
+            while len(self._coupling) > 2:
+                self._coupling.pop(next(iter(self._coupling)))
         return [
             predict(veh, trk, m, f, output=out, base_psd=self.base_psd, cache=c, coupling=cp)
             for m, f, c, cp in zip(self.spectra, self.f, slot, coupling, strict=True)
