@@ -119,7 +119,14 @@ _CERTIFY_LIMIT = 1e-3
 """Largest n·κ∞(Z_equilibrated)·ε for which the first-order bound is trusted; beyond it
 the line cannot be certified and the bound is infinite."""
 
-_BLOCK_LINES = 1024  # lines per frequency block: the working arrays (≤ 2 MiB) stay in cache
+_BLOCK_LINES = 1024  # most lines per frequency block: the working arrays (≤ 2 MiB) stay in cache
+
+_SERIAL_PRODUCT = 1 << 16
+"""Largest size m·k·n of one matrix product in the modal kernel: OpenBLAS multiplies a
+smaller one on one thread (its threshold 4·65536).  The products are thin (inner dimension
+J wheels or the modes), so threads bring nothing; measured on a shared 2-core machine a
+threaded 100 × 8 × 1024 zgemm took up to 6× the single-thread time and its idle threads
+spin, doubling the process CPU time.  The line blocks are sized to stay below it."""
 
 
 def modal_basis(lin: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
@@ -282,11 +289,14 @@ class _Engine:
             for idx, lam, V, W, ks, ps in self.blocks:
                 if not ks:
                     continue
-                nb, m = idx.size, lam.size
-                # participations of B_k and B_c per type and wheel, mode-major: (m·K_b, 2J)
-                AC = np.einsum(
+                nb, m, J = idx.size, lam.size, self.tau.size
+                # participations of B_k and B_c per type and wheel (m, K_b, 2J), folded into
+                # one per wheel (m·K_b, J): (A + iωC)/(iω − λ) = (A + λC)/(iω − λ) + C and
+                # Σ_m V_qm C_m = 0 (V[:n] W = 0, the upper-right block of V V⁻¹ = I)
+                AB = np.einsum(
                     "mn,knj->mkj", W, np.concatenate([self.bk, self.bc], axis=2)[np.ix_(ks, idx)]
-                ).reshape(m * len(ks), -1)
+                )
+                AC = (AB[:, :, :J] + lam[:, None, None] * AB[:, :, J:]).reshape(m * len(ks), J)
                 O = self.D[np.ix_(ps, idx)] @ V[:nb]  # (p_b, m) output mode shapes
                 rows = (O, ps, np.ix_(ks, ps))
                 full = (V[:nb], idx, np.ix_(ks, idx))
@@ -317,7 +327,6 @@ class _Engine:
         large array costs its page faults again.
         """
         p = self._rows(dofs)
-        J = self.tau.size
         for s0 in range(0, w.size, _BLOCK_LINES):
             ww = w[s0 : s0 + _BLOCK_LINES]
             L = ww.size
@@ -327,7 +336,7 @@ class _Engine:
             if method == "modal":
                 self._modal_block(ww, P, Y, dofs)
             else:
-                self._direct_block(ww, P[:J], Y, dofs)
+                self._direct_block(ww, P, Y, dofs)
             yield s0, s0 + L, Y
 
     def psd_into(self, w: np.ndarray, S: np.ndarray, g: np.ndarray) -> bool:
@@ -348,21 +357,20 @@ class _Engine:
         parts = [(lam, AC, ks, variants[False][:2], S[ks]) for lam, AC, ks, variants in self._modal]
         for s0 in range(0, w.size, _BLOCK_LINES):
             ww = w[s0 : s0 + _BLOCK_LINES]
-            L = ww.size
             P = self._phases(ww)
             for lam, AC, ks, (O, ps), Sb in parts:
                 if not ps.size:
                     continue
-                m, K = lam.size, len(ks)
-                G = np.matmul(AC, P, out=_buf("G", (m * K, L)))
-                G3 = G.reshape(m, K, L)
-                np.multiply(G3, _resolvent(lam, ww)[:, None, :], out=G3)
-                Yb = np.matmul(O, G.reshape(m, K * L), out=_buf("Yb", (ps.size, K * L)))
-                a = np.multiply(Yb.real, Yb.real, out=_buf("a", Yb.shape, float))
-                a += np.square(Yb.imag, out=_buf("b", Yb.shape, float))
-                a3 = a.reshape(ps.size, K, L)
-                a3 *= Sb[None, :, s0 : s0 + L]
-                g[ps, s0 : s0 + L] += a3.sum(axis=1)
+                for t0, t1, Yb in self._modal_products(lam, AC, O, ww, P):
+                    n_sub, _, KL = Yb.shape  # (n_sub, p_b, K_b·b): sub-blocks of b lines
+                    b = KL // len(ks)
+                    a = np.multiply(Yb.real, Yb.real, out=_buf("a", Yb.shape, float))
+                    a += np.square(Yb.imag, out=_buf("b", Yb.shape, float))
+                    a4 = a.reshape(n_sub, ps.size, len(ks), b)
+                    Ss = Sb[:, s0 + t0 : s0 + t1].reshape(len(ks), n_sub, b).transpose(1, 0, 2)
+                    a4 *= Ss[:, None]
+                    gb = a4.sum(axis=2).transpose(1, 0, 2).reshape(ps.size, t1 - t0)
+                    g[ps, s0 + t0 : s0 + t1] += gb
         return True
 
     def _separable(self) -> bool:
@@ -377,14 +385,13 @@ class _Engine:
         return True
 
     def _phases(self, ww: np.ndarray) -> np.ndarray:
-        """[P; iωP] (2J, L) in a work buffer, P_jf = exp(−iω_f τ_j) = cos − i sin."""
+        """P (J, L) in a work buffer, P_jf = exp(−iω_f τ_j) = cos − i sin."""
         J = self.tau.size
-        P = _buf("P", (2 * J, ww.size))
+        P = _buf("P", (J, ww.size))
         phase = np.multiply.outer(self.tau, ww)
-        np.cos(phase, out=P[:J].real)
-        np.sin(phase, out=P[:J].imag)
-        np.negative(P[:J].imag, out=P[:J].imag)
-        np.multiply(P[:J], 1j * ww, out=P[J:])
+        np.cos(phase, out=P.real)
+        np.sin(phase, out=P.imag)
+        np.negative(P.imag, out=P.imag)
         return P
 
     def _rows(self, dofs: bool | str) -> int:
@@ -392,17 +399,37 @@ class _Engine:
         return n + p if dofs == "both" else n if dofs else p
 
     def _modal_block(self, ww, P, Y, dofs) -> None:
-        L = ww.size
         for lam, AC, ks, variants in self._modal:
             O, ps, where = variants[dofs]
             if not ps.size:
                 continue
-            m, K = lam.size, len(ks)
-            G = np.matmul(AC, P, out=_buf("G", (m * K, L)))  # modal forces, delays applied
-            G3 = G.reshape(m, K, L)
-            np.multiply(G3, _resolvent(lam, ww)[:, None, :], out=G3)  # shared by all types
-            Yb = np.matmul(O, G.reshape(m, K * L), out=_buf("Yb", (ps.size, K * L)))
-            Y[where] += Yb.reshape(ps.size, K, L).transpose(1, 0, 2)
+            K = len(ks)
+            for t0, t1, Yb in self._modal_products(lam, AC, O, ww, P):
+                n_sub = Yb.shape[0]
+                Y4 = Yb.reshape(n_sub, ps.size, K, (t1 - t0) // n_sub).transpose(2, 1, 0, 3)
+                Y[where + (slice(t0, t1),)] += Y4.reshape(K, ps.size, t1 - t0)
+
+    def _modal_products(self, lam, AC, O, ww, P):
+        """Yield (start, stop, Yb) over the lines ``ww``: Yb (n_sub, p_b, K_b·b) the outputs
+        O·(R ∘ (AC·P)) of one block, R = 1/(iω − λ), in n_sub stacked sub-blocks of b lines
+        (line t0 + i·b + l at [i, :, k·b + l]) so that every matrix product stays below
+        :data:`_SERIAL_PRODUCT` while one call covers many lines.  Work buffers."""
+        m, K, L = lam.size, AC.shape[0] // lam.size, ww.size
+        b = _sub_lines(m * K * max(AC.shape[1], O.shape[0]))
+        for t0, t1 in ((0, L - L % b), (L - L % b, L)):
+            if t1 == t0:
+                continue
+            n_sub = (t1 - t0) // b if t1 - t0 >= b else 1
+            bb = (t1 - t0) // n_sub
+            P3 = P[:, t0:t1].reshape(P.shape[0], n_sub, bb).transpose(1, 0, 2)
+            G = np.matmul(AC, P3, out=_buf("G", (n_sub, m * K, bb)))  # modal forces
+            G4 = G.reshape(n_sub, m, K, bb)
+            R = _resolvent(lam, ww[t0:t1]).reshape(m, n_sub, bb).transpose(1, 0, 2)
+            np.multiply(G4, R[:, :, None, :], out=G4)  # shared by all types
+            Yb = np.matmul(
+                O, G.reshape(n_sub, m, K * bb), out=_buf("Yb", (n_sub, O.shape[0], K * bb))
+            )
+            yield t0, t1, Yb
 
     def _direct_block(self, ww, P, Y, dofs) -> None:
         lin, iw = self.lin, 1j * ww
@@ -495,7 +522,10 @@ class _Engine:
             nb = idx.size
             KCM, aKCM = self._kcm(idx)  # [K; C; M] of the block and its modulus (3nb, nb)
             Xb, Fb = X[:, idx, :], F[:, idx, :]
-            T = KCM @ Xb  # (K, 3nb, s): the three products in one
+            # (K, 3nb, s): the three products in one, real (on the interleaved real and
+            # imaginary parts: half the work of a complex product, and a real product
+            # small enough for one BLAS thread, see _SERIAL_PRODUCT)
+            T = (KCM @ np.ascontiguousarray(Xb).view(float)).view(complex)
             r = T[:, :nb] + 1j * ws * T[:, nb : 2 * nb] - w2 * T[:, 2 * nb :] - Fb
             A = aKCM @ np.abs(Xb)
             a = A[:, :nb] + ws * A[:, nb : 2 * nb] + w2 * A[:, 2 * nb :] + np.abs(Fb)
@@ -544,6 +574,14 @@ class _Engine:
             KCM = np.concatenate([self.lin.K[sub], self.lin.C[sub], self.lin.M[sub]])
             self._stacked[key] = (KCM, np.abs(KCM))
         return self._stacked[key]
+
+
+def _sub_lines(widest: int) -> int:
+    """Lines b per stacked sub-block: a power of two, at most :data:`_BLOCK_LINES`, with
+    ``widest`` · b (the largest product m·k of a kernel matrix product, times its columns)
+    below :data:`_SERIAL_PRODUCT`; 8 at least."""
+    lines = max(_SERIAL_PRODUCT // max(widest, 1), 8)
+    return min(_BLOCK_LINES, 1 << (lines.bit_length() - 1))
 
 
 def _resolvent(lam: np.ndarray, w: np.ndarray) -> np.ndarray:

@@ -265,8 +265,7 @@ def test_check_takes_dofs_and_outputs_from_one_pass(method):
     # |O||G| per type, output and line from the engine's modal data, independently of the kernel
     scale = np.zeros(Y.shape)
     xscale = np.zeros(X.shape)
-    P = np.exp(-1j * np.outer(eng.tau, ws))
-    P = np.concatenate([P, 1j * ws * P])
+    P = np.exp(-1j * np.outer(eng.tau, ws))  # the participations are folded: one per wheel
     for lam, AC, ks, variants in eng._modal:
         G = np.abs((AC @ P).reshape(lam.size, len(ks), ws.size) / (1j * ws - lam[:, None, None]))
         O, ps, _ = variants[False]

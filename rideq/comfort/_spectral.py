@@ -300,12 +300,33 @@ def band_integral(
         # weights are the sparse ones with zeros added, and a zero term adds nothing to a
         # sum, so the result differs by the summation order only (a few ε of ∫|p|); a
         # non-finite line outside a band would turn 0·inf into NaN: the sparse path then
-        return (rows @ _dense_weights(op).T).reshape(p.shape[:-1] + (op.shape[0],))
+        return _serial_product(rows, _dense_weights(op).T).reshape(p.shape[:-1] + (op.shape[0],))
     flat = np.ascontiguousarray(rows.T)  # (n, rows)
     return np.asarray(op @ flat).T.reshape(p.shape[:-1] + (op.shape[0],))
 
 
 _DENSE_BANDS = 64  # band_integral: at most this many bands use dense weights
+
+_SERIAL_PRODUCT = 1 << 17
+"""Largest m·k·n of one real matrix product in :func:`_serial_product` (OpenBLAS multiplies
+a product this small on one thread)."""
+
+
+def _serial_product(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """a @ b (2-D, real) as stacked products of a few rows of ``a`` each below
+    :data:`_SERIAL_PRODUCT`: one call still, but no BLAS threads, which here cost more than
+    they bring (idle threads spin; measured on a shared 2-core machine, a threaded
+    213 × 4096 × 30 product used 1.9× its wall time in CPU).  Each element is the same dot
+    product of a row of ``a`` and a column of ``b``."""
+    m, k = a.shape
+    r = max(1, _SERIAL_PRODUCT // max(k * b.shape[1], 1))
+    out = np.empty((m, b.shape[1]))
+    full = m - m % r
+    if full:
+        np.matmul(a[:full].reshape(-1, r, k), b, out=out[:full].reshape(-1, r, b.shape[1]))
+    if full < m:
+        np.matmul(a[full:], b, out=out[full:])
+    return out
 
 
 def _dense_weights(op) -> NDArray[np.float64]:

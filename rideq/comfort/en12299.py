@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy import fft as _fft
 from scipy import stats
 
 from rideq.comfort._spectral import (
@@ -168,14 +169,15 @@ def _block_variance(masses: NDArray, u0: float, h: float, block_s: float) -> NDA
     kern = np.zeros(nfft)
     kern[:n] = f_diff
     kern[nfft - n + 1 :] = f_diff[1:][::-1]
-    h_diff = np.fft.rfft(kern).real * _half_spectrum_weights(nfft) / nfft
-    g_sum = np.conj(np.fft.rfft(f_sum_cut, nfft_cut)) * _half_spectrum_weights(nfft_cut) / nfft_cut
+    h_diff = _fft.rfft(kern).real * _half_spectrum_weights(nfft) / nfft
+    g_sum = np.conj(_fft.rfft(f_sum_cut, nfft_cut)) * _half_spectrum_weights(nfft_cut) / nfft_cut
     for s in range(0, flat.shape[0], step):
         c = flat[s : s + step]
-        spec = np.fft.rfft(c, nfft, axis=-1)
+        spec = _fft.rfft(c, nfft, axis=-1)
         term1 = (spec.real**2 + spec.imag**2) @ h_diff
-        low = np.fft.rfft(c[:, :mcut], nfft_cut, axis=-1)
-        out[s : s + step] = term1 + ((low * low) @ g_sum).real
+        low = _fft.rfft(c[:, :mcut], nfft_cut, axis=-1)
+        low *= low  # Re(C_low² · conj G) by real products: a complex one would run threaded
+        out[s : s + step] = term1 + (low.real @ g_sum.real - low.imag @ g_sum.imag)
     return np.clip(out, 0.0, None).reshape(masses.shape[:-1])
 
 
