@@ -14,7 +14,9 @@ c. naive loop: one ``numpy.linalg.solve`` per line and type (timed on 6 speeds,
    scaled linearly to 71 — its cost is exactly linear in the speeds);
 d. time split of (a): assembly, modal basis (eigen-decomposition per decoupled
    block), accuracy check, kernel, comfort; per-speed assembly against a fresh
-   ``Vehicle.assemble``;
+   ``Vehicle.assemble``; the floor: ``numpy.linalg.eig`` alone on the state matrices
+   of every block and speed (built beforehand), the best ratio to (b) reachable while
+   the modal basis is computed per speed;
 e. start-up: ``rideq list`` and ``rideq --help`` against
    ``python -c "import numpy, xarray"``; ``rideq sweep`` (default) end to end;
 f. memory: peak of (a) (tracemalloc, numpy allocations included) and the
@@ -40,7 +42,7 @@ import numpy as np
 
 import rideq
 from rideq.excitation import input_psd
-from rideq.response import _Engine, output_psd
+from rideq.response import _Engine, decoupled_blocks, output_psd
 from rideq.speedsweep import add_comfort
 
 SPEEDS = np.linspace(20.0, 160.0, 71)
@@ -67,6 +69,22 @@ def systems(veh):
 
 def inputs(trk, lin):
     return {k: input_psd(trk, k, FREQ, lin.speed) for k in lin.kinds if k in trk.types}
+
+
+def state_matrices(lins):
+    """The state matrix [0 I; −M⁻¹K −M⁻¹C] of every decoupled block of every system."""
+    out = []
+    for lin in lins:
+        for idx in decoupled_blocks(lin):
+            sub = np.ix_(idx, idx)
+            n = idx.size
+            Minv = np.linalg.inv(lin.M[sub])
+            A = np.zeros((2 * n, 2 * n))
+            A[:n, n:] = np.eye(n)
+            A[n:, :n] = -Minv @ lin.K[sub]
+            A[n:, n:] = -Minv @ lin.C[sub]
+            out.append(A)
+    return out
 
 
 def lean(lins, S_all):
@@ -197,6 +215,8 @@ def main() -> None:
         lambda: [_Engine(lin, lin.outputs, list(S)) for lin, S in zip(lins2, S_all, strict=True)],
         a.repeat,
     )
+    mats = state_matrices(lins2)
+    t_eig, _ = best_of(lambda: [np.linalg.eig(A) for A in mats], a.repeat)
     w = 2 * np.pi * FREQ
     t_check, _ = best_of(
         lambda: [e.modal_ready() and e.check(w, "modal") for e in engines], a.repeat
@@ -248,6 +268,7 @@ def main() -> None:
         ("c", "naive per-line solve loop (6 speeds, x 71/6)", t_c, t_c / t_a),
         ("d1", "  assembly, 71 speeds (stamps split X0 + X1/V)", t_asm, t_asm / t_a),
         ("d2", "  modal basis (eigen-decomposition per block)", t_basis, t_basis / t_a),
+        ("d2e", "    of which numpy.linalg.eig alone (the floor)", t_eig, t_eig / t_a),
         ("d3", "  accuracy check (error bound on sampled lines)", t_check, t_check / t_a),
         ("d4", "  kernel (resolvent, products, |H|^2 S)", t_kernel, t_kernel / t_a),
         ("d5", "  comfort (weightings, Wz, bands, N_MV)", t_comfort, t_comfort / t_a),
@@ -264,6 +285,10 @@ def main() -> None:
     print(
         f"speed-up of (a): {t_b / t_a:.1f}x the lean batched solve (goal 100x), "
         f"{t_c / t_a:.0f}x the naive loop"
+    )
+    print(
+        f"floor: the lean solve takes {t_b / t_eig:.0f}x the eigen-decompositions alone "
+        "(the best ratio of (a) with a modal basis per speed)"
     )
     per = t_asm / SPEEDS.size
     print(
@@ -289,6 +314,7 @@ def main() -> None:
         "load_average": load,
         "clock": "process CPU time" if a.cpu else "wall time",
         "cases": {k: {"name": n.strip(), "seconds": t, "ratio": r} for k, n, t, r in rows},
+        "floor_ratio_lean_to_eig": t_b / t_eig,
         "assembly_per_speed_s": t_asm / SPEEDS.size,
         "fresh_vehicle_assemble_s": t_fresh,
         "peak_memory_tracemalloc_mib": peak / 2**20,

@@ -236,11 +236,12 @@ class _Engine:
     """One assembled system prepared for the frequency kernels.
 
     Holds, per decoupled block, its modal basis, the output mode shapes
-    O = D V and the modal participations W·B of each irregularity type and
-    wheel; per frequency block the kernels then need one reciprocal per mode
-    and line (shared by all types), the delays applied to the participations
-    (not to (type × output × wheel × line) intermediates) and one product over
-    the modes.
+    O = D V and the modal participations W·(B_k + λB_c) of each irregularity type
+    and wheel (B_c folded in by the identity of :meth:`modal_ready`); per frequency
+    block the kernels then need one reciprocal per mode and line (shared by all
+    types), the delays applied to the participations (not to (type × output × wheel
+    × line) intermediates) and one product over the modes, in stacked sub-blocks of
+    lines small enough for one BLAS thread (:data:`_SERIAL_PRODUCT`).
     """
 
     def __init__(self, lin: LinearSystem, rows: np.ndarray, kinds: Sequence[str]) -> None:

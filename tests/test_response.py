@@ -316,3 +316,76 @@ def test_psd_block_by_block_equals_the_full_response_sum():
     eng2 = _Engine(two, both, two.kinds)
     assert eng2.modal_ready() and len(eng2._modal) == 2
     assert not eng2.psd_into(w, np.ones((1, f.size)), np.zeros((1, f.size)))
+
+
+@pytest.mark.parametrize("nf", [2500, 97])
+def test_modal_kernel_equals_the_unfolded_reference(nf):
+    """The modal kernel (participations folded to one per wheel, A + λC; products stacked
+    in sub-blocks of lines, a ragged tail) against the textbook modal sum computed here
+    from the engine's eigenvectors in one product over all lines:
+    Y_ref = O·(R ∘ (W[B_k, B_c]·[P; iωP])).  The exact values differ only by the term
+    the fold drops, Σ_j (Σ_m O_pm C_mkj) P_j with Σ_m O C = D V[:n] W B_c = 0 in exact
+    arithmetic; each computed value errs by at most γ_N times the product of the moduli
+    of its factors (Higham 2002, §3.5; N = 2J + m + 4 terms in a row, the resolvent and
+    the fold λC included), and a PSD by 2|Y|δY + δY² per type; the bound is that sum."""
+    from rideq.response import _Engine
+
+    lin = load_vehicle("icf_gs").assemble(30.0)
+    eng = _Engine(lin, lin.outputs, lin.kinds)
+    assert eng.modal_ready()
+    f = np.linspace(0.05, 80.0, nf)
+    w = 2 * np.pi * f
+    rng = np.random.default_rng(3)
+    S = rng.uniform(0.5, 2.0, (len(eng.kinds), f.size)) * 1e-7
+    g = np.zeros((lin.outputs.shape[0], f.size))
+    assert eng.psd_into(w, S, g)
+
+    eps = np.finfo(float).eps
+    J = eng.tau.size
+    P = np.exp(-1j * np.outer(eng.tau, w))
+    P2 = np.concatenate([P, 1j * w * P])  # [P; iωP]
+    ref = np.zeros_like(g)
+    tol = np.zeros_like(g)
+    for idx, lam, V, W, ks, ps in eng.blocks:
+        if not ks:
+            continue
+        m = lam.size
+        gamma = (2 * J + m + 4) * eps / (1 - (2 * J + m + 4) * eps)
+        AB = np.einsum("mn,knj->mkj", W, np.concatenate([eng.bk, eng.bc], axis=2)[np.ix_(ks, idx)])
+        O = lin.outputs[np.ix_(ps, idx)] @ V[: idx.size]
+        R = 1 / (1j * w - lam[:, None])
+        Y = np.einsum("pm,mkf->kpf", O, R[:, None] * np.einsum("mkj,jf->mkf", AB, P2))
+        aR, aO = np.abs(R), np.abs(O)
+        s_ref = np.einsum(
+            "pm,mkf->kpf", aO, aR[:, None] * np.einsum("mkj,jf->mkf", np.abs(AB), np.abs(P2))
+        )
+        a_fold = np.abs(AB[:, :, :J]) + np.abs(lam)[:, None, None] * np.abs(AB[:, :, J:])
+        s_fold = np.einsum(
+            "pm,mkf->kpf", aO, aR[:, None] * np.einsum("mkj,jf->mkf", a_fold, np.abs(P))
+        )
+        OC = np.einsum("pm,mkj->kpj", O, AB[:, :, J:])  # the dropped Σ_m O C, computed
+        OC_bound = np.abs(OC) + m * eps * np.einsum("pm,mkj->kpj", aO, np.abs(AB[:, :, J:]))
+        dY = gamma * (s_ref + s_fold) + OC_bound.sum(axis=2)[:, :, None]  # |P_j| = 1
+        Sb = S[ks][:, None, :]
+        ref[ps] += np.sum(np.abs(Y) ** 2 * Sb, axis=0)
+        tol[ps] += np.sum((2 * np.abs(Y) * dY + dY**2) * Sb, axis=0)
+    tol += 4 * len(eng.kinds) * eps * ref  # the sums over the types, here and in the kernel
+    assert np.all(np.abs(g - ref) <= tol)
+    assert np.max(tol / ref.max(axis=1, keepdims=True)) < 1e-10  # a bound that can fail
+
+
+def test_modal_kernel_products_stay_below_the_serial_size():
+    """Every matrix product of the modal kernel (modal forces m·K_b × J × b, outputs
+    p × m × K_b·b, also for the accuracy check's DOF-and-output rows) is below
+    _SERIAL_PRODUCT, the size OpenBLAS multiplies on one thread (the thin products only
+    lose by threads: idle threads spin and double the process CPU time)."""
+    from rideq.response import _SERIAL_PRODUCT, _Engine, _sub_lines
+
+    lin = load_vehicle("icf_gs").assemble(30.0)
+    eng = _Engine(lin, lin.outputs, lin.kinds)
+    assert eng.modal_ready()
+    for lam, AC, ks, variants in eng._modal:
+        for O, _ps, _at in variants.values():
+            widest = lam.size * len(ks) * max(AC.shape[1], O.shape[0])
+            b = _sub_lines(widest)
+            assert widest * b <= _SERIAL_PRODUCT and b >= 8 and b & (b - 1) == 0

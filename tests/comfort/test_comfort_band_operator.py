@@ -127,3 +127,22 @@ def test_block_variance_equals_dense_double_sum(fmax):
     nu = 2 * np.trapezoid(g, f) ** 2 / ref
     rtol = 4 * (f.size + 10) * EPS + tol / ref
     assert np.all(np.abs(st.nu - nu) <= rtol * nu)
+
+
+@pytest.mark.parametrize("m", [1, 5, 213])
+@pytest.mark.parametrize("bands", [1, 30])
+def test_serial_product_is_the_matrix_product(m, bands):
+    """band_integral's dense product in stacked row blocks (no BLAS threads) equals a @ b:
+    both form each element as one dot product of k terms, so each errs by at most
+    γ_k (|a||b|) (Higham 2002, §3.5) and they differ by at most twice that; the row
+    blocks cover every row once (a ragged last block included)."""
+    rng = np.random.default_rng(m + bands)
+    k = 4096
+    a = rng.standard_normal((m, k))
+    b = rng.standard_normal((k, bands))
+    got = _spectral._serial_product(a, b)
+    gamma = k * EPS / (1 - k * EPS)
+    assert got.shape == (m, bands)
+    assert np.all(np.abs(got - a @ b) <= 2 * gamma * (np.abs(a) @ np.abs(b)))
+    r = max(1, _spectral._SERIAL_PRODUCT // (k * bands))
+    assert r * k * bands <= _spectral._SERIAL_PRODUCT or r == 1
