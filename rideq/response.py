@@ -122,11 +122,12 @@ the line cannot be certified and the bound is infinite."""
 _BLOCK_LINES = 1024  # most lines per frequency block: the working arrays (≤ 2 MiB) stay in cache
 
 _SERIAL_PRODUCT = 1 << 16
-"""Largest size m·k·n of one matrix product in the modal kernel: OpenBLAS multiplies a
-smaller one on one thread (its threshold 4·65536).  The products are thin (inner dimension
-J wheels or the modes), so threads bring nothing; measured on a shared 2-core machine a
-threaded 100 × 8 × 1024 zgemm took up to 6× the single-thread time and its idle threads
-spin, doubling the process CPU time.  The line blocks are sized to stay below it."""
+"""Largest size m·k·n of one complex matrix product in the modal kernel.  OpenBLAS 0.3
+multiplies a complex product this small on one thread (measured: 51 200 on one, 102 400
+on two).  The products are thin (inner dimension J wheels or the modes), so threads bring
+nothing: on a shared 2-core machine a threaded 100 × 8 × 1024 zgemm took up to 6× the
+single-thread time, and the idle threads spin after each call (up to ~0.1 s), doubling
+the process CPU time.  The kernel stacks sub-blocks of lines sized to stay below it."""
 
 
 def modal_basis(lin: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
