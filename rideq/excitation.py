@@ -131,6 +131,7 @@ def track_response(
     method: str = "auto",
     out: np.ndarray | None = None,
     inputs: dict[str, np.ndarray] | None = None,
+    check: bool = True,
 ) -> PSDResult:
     """The sweep kernel at one speed: output PSDs of ``lin`` on ``track``.
 
@@ -144,7 +145,7 @@ def track_response(
     track : the track spectrum
     frequency : strictly increasing grid [Hz]
     rows : (p, n) output rows (default ``lin.outputs``)
-    quantity, method, out : see :func:`rideq.response.output_psd`
+    quantity, method, out, check : see :func:`rideq.response.output_psd`
     inputs : the input PSDs if already formed (:func:`input_psds`)
 
     Returns
@@ -154,7 +155,9 @@ def track_response(
         accuracy flags; ``kinds`` the types that contributed.
     """
     S = input_psds(lin, track, frequency) if inputs is None else inputs
-    res = output_psd(lin, S, frequency, quantity=quantity, rows=rows, method=method, out=out)
+    res = output_psd(
+        lin, S, frequency, quantity=quantity, rows=rows, method=method, out=out, check=check
+    )
     f = np.asarray(frequency, dtype=float)
     if track.wheel_periodic and f.size > 1:  # out-of-round wheels: per-wheel lines
         bin_lines(f, wheel_line_powers(lin, track, float(f[-1]), rows, quantity), res.psd)

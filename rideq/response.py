@@ -30,7 +30,7 @@ import numpy as np
 
 from ._validate import frequency_grid
 from .model import LinearSystem
-from .model.system import ModelError
+from .model.system import ModelError, coupled_blocks
 
 __all__ = [
     "validate_frequency",
@@ -198,39 +198,10 @@ def decoupled_blocks(lin: LinearSystem) -> list[np.ndarray]:
 
     Two DOFs are coupled when M, C or K has a non-zero entry between them; the
     blocks are the connected components of that graph, in order of their first
-    DOF.  Each block has its own modes, so the engine solves them separately.
+    DOF (:func:`rideq.model.system.coupled_blocks`).  Each block has its own
+    modes, so the engine solves them separately.
     """
-    n = lin.n
-    linked = (lin.M != 0) | (lin.C != 0) | (lin.K != 0)
-    linked = linked | linked.T | np.eye(n, dtype=bool)
-    key = (n, np.packbits(linked).tobytes())
-    if key not in _BLOCKS:
-        if len(_BLOCKS) > 64:
-            _BLOCKS.clear()
-        _BLOCKS[key] = _components(linked)
-    return [b.copy() for b in _BLOCKS[key]]
-
-
-_BLOCKS: dict[tuple[int, bytes], list[np.ndarray]] = {}  # coupling pattern → blocks
-
-
-def _components(linked: np.ndarray) -> list[np.ndarray]:
-    """Connected components of a symmetric boolean adjacency matrix (with its diagonal)."""
-    n = linked.shape[0]
-    reach = linked
-    while True:  # transitive closure by repeated squaring (≤ log2 n products)
-        r = reach.astype(float)  # (float: path counts never wrap round to zero)
-        nxt = (r @ r) > 0
-        if np.array_equal(nxt, reach):
-            break
-        reach = nxt
-    blocks, seen = [], np.zeros(n, dtype=bool)
-    for i in range(n):
-        if not seen[i]:
-            idx = np.flatnonzero(reach[i])
-            seen[idx] = True
-            blocks.append(idx)
-    return blocks
+    return coupled_blocks(lin.M, lin.C, lin.K)
 
 
 class _Engine:
@@ -723,6 +694,7 @@ def output_psd(
     rows: np.ndarray | None = None,
     method: str = "auto",
     out: np.ndarray | None = None,
+    check: bool = True,
 ) -> PSDResult:
     """The sweep kernel: G_y = Σ_k |(iω)^d D H_k|² S_k with its own accuracy check.
 
@@ -738,6 +710,10 @@ def output_psd(
         or its error bound exceeds :data:`MODAL_ERROR_LIMIT`), ``"modal"`` or
         ``"direct"``
     out : optional (p, nf) float array to write the PSD into (returned as ``psd``)
+    check : False skips the a-posteriori accuracy check (modal path unless the
+        basis is ill-conditioned; ``error_bound`` and ``residual`` NaN): for the
+        evaluations inside a calibration fit only, whose reported result is
+        computed with the check — stability is decided either way
 
     Returns
     -------
@@ -767,14 +743,17 @@ def output_psd(
     if method in ("auto", "modal"):
         if eng.modal_ready():
             path = "modal"
-            res, bound = eng.check(w, "modal", Sk, order)
+            res, bound = eng.check(w, "modal", Sk, order) if check else (np.nan, np.nan)
         elif method == "modal":
             raise _refuse_modal()
-    if method == "direct" or (method == "auto" and not bound <= MODAL_ERROR_LIMIT):
+    if not check:
+        res, bound = np.nan, 0.0  # nothing certified (reported as NaN below)
+    elif method == "direct" or (method == "auto" and not bound <= MODAL_ERROR_LIMIT):
         path = "direct"
         res, bound = eng.check(w, "direct", Sk, order)
     if not bound <= FORWARD_ERROR_LIMIT:
         return PSDResult(nan, eng.eigenvalues, True, False, res, path, kinds, bound)
+    bound = bound if check else np.nan
     g = np.zeros((D.shape[0], f.size)) if out is None else out
     if out is not None:
         g.fill(0.0)

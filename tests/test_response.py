@@ -389,3 +389,27 @@ def test_modal_kernel_products_stay_below_the_serial_size():
             widest = lam.size * len(ks) * max(AC.shape[1], O.shape[0])
             b = _sub_lines(widest)
             assert widest * b <= _SERIAL_PRODUCT and b >= 8 and b & (b - 1) == 0
+
+
+def test_unchecked_psd_is_the_checked_one_and_still_decides_stability():
+    """``output_psd(check=False)`` (the calibration fits' evaluations) gives the checked
+    PSD (the same modal path) without certifying it, and NaN for an unstable system."""
+    import dataclasses
+
+    import rideq
+    from rideq.excitation import input_psds
+    from rideq.response import output_psd
+
+    veh, trk = rideq.load_vehicle("icf_gs"), rideq.load_track("german-low")
+    lin = veh.assemble(30.0)
+    f = np.linspace(0.2, 30.0, 700)
+    S = input_psds(lin, trk, f)
+    ref, got = output_psd(lin, S, f), output_psd(lin, S, f, check=False)
+    assert ref.accurate and got.method == ref.method == "modal"
+    assert np.isfinite(ref.error_bound) and np.isnan(got.error_bound)
+    np.testing.assert_array_equal(got.psd, ref.psd)  # same path, same arithmetic
+    j = lin.dofs.index("carbody.z")
+    C = lin.C.copy()
+    C[j, j] = -3 * abs(C[j, j])  # a growing bounce mode
+    bad = output_psd(dataclasses.replace(lin, C=C), S, f, check=False)
+    assert not bad.stable and np.isnan(bad.psd).all()

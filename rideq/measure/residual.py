@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import special
 
-from ..coupling import coupled_response, receptance, stable
+from ..coupling import coupled_response, receptance
 from ..excitation import input_psds, track_response, wheel_line_powers
 from ..response import frequency_response
 from .estimate import (
@@ -206,29 +206,17 @@ def predict(
 
 
 def _engine_part(lin, row, random, meas: MeasuredSpectrum, lines, checked=True) -> np.ndarray:
-    """Expected estimate of the random part through the sweep kernel, or with
+    """Expected estimate of the random part through the sweep kernel; with
     ``checked=False`` (the evaluations inside a fit, where receptance coupling does
-    not apply) through the engine's responses without its a-posteriori accuracy
-    check — the trial's stability still decided (NaN if it has none) — as coupling
-    itself does; every reported number is computed ``checked``."""
-    if not checked:
-        if not stable(lin):
-            return np.full(np.shape(lines), np.nan)
+    not apply) without its a-posteriori accuracy check, as coupling itself — the
+    trial's stability still decided (NaN without); every reported number is
+    computed ``checked``."""
 
-        def model_psd(fg):
-            fg = np.asarray(fg, dtype=float)
-            Y = frequency_response(lin, fg, "acceleration", rows=row)
-            g = np.zeros(fg.size)
-            for k, s in input_psds(lin, random, fg).items():
-                g += (Y[k][:, 0].real ** 2 + Y[k][:, 0].imag ** 2) * s
-            return g
-
-    else:
-
-        def model_psd(fg):
-            # the sweep kernel itself (NaN, never a finite wrong number, if the model is
-            # unstable or its solve fails the accuracy check)
-            return track_response(lin, random, np.asarray(fg, dtype=float), rows=row).psd[0]
+    def model_psd(fg):
+        # the sweep kernel itself (NaN, never a finite wrong number, if the model is
+        # unstable or, checked, its solve fails the accuracy check)
+        fg = np.asarray(fg, dtype=float)
+        return track_response(lin, random, fg, rows=row, check=checked).psd[0]
 
     return expected_welch(model_psd, lines, meas.estimate)
 
