@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,6 +26,15 @@ __all__ = [
     "HelpFormatter",
     "example_epilog",
 ]
+
+#: BLAS threads of a command, unless the user sets them: rideq's products are thin and its
+#: factorisations small, where BLAS threads bring no wall time and spin the other cores
+#: (measured: a coach calibration 5.9 s wall either way, 5.9 s of CPU on one thread, 11 s on
+#: two); commands parallelise over records and speeds instead (fleets, studies).  Set
+#: before numpy is first imported (OpenBLAS reads it when it loads).
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+for _name, _value in BLAS_THREADS.items():
+    os.environ.setdefault(_name, _value)
 
 from ._fileio import atomic_write  # noqa: E402  (re-exported)
 from ._progress import set_quiet  # noqa: E402

@@ -59,3 +59,32 @@ def test_lazy_packages_still_export_their_names():
     for pkg in (ra, rc, rt):
         for name in pkg.__all__:
             assert getattr(pkg, name) is not None, (pkg.__name__, name)
+
+
+@pytest.mark.parametrize("preset", [None, "2"])
+def test_the_cli_runs_blas_on_one_thread_unless_the_user_says(preset):
+    """Importing the command sets OPENBLAS/OMP/MKL threads to 1 before numpy loads, and
+    keeps a value the user set; numpy's OpenBLAS then reports that many threads."""
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}
+    if preset:
+        env["OPENBLAS_NUM_THREADS"] = preset
+    code = (
+        "import os, rideq.cli, numpy as np\n"
+        "print(os.environ['OPENBLAS_NUM_THREADS'], os.environ['OMP_NUM_THREADS'])\n"
+        "cfg = np.show_config(mode='dicts')\n"
+        "print(cfg['Build Dependencies']['blas']['name'])"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert out[0] == (preset or "1") and out[1] == "1"
+    if out[2] == "scipy-openblas":  # the wheels' OpenBLAS: ask it how many threads it runs
+        code = "import rideq.cli, numpy, ctypes, glob, os\n" + (
+            "lib = glob.glob(os.path.join(os.path.dirname(numpy.__file__), os.pardir,"
+            " 'numpy.libs', '*openblas*'))[0]\n"
+            "print(getattr(ctypes.CDLL(lib), 'scipy_openblas_get_num_threads64_')())"
+        )
+        got = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        assert got.stdout.strip() == (preset or "1")
