@@ -7,7 +7,9 @@ seat/floor pair excluded) are repeated until ``--records`` jobs, then fitted wit
 :func:`rideq.measure.calibrate.calibrate_fleet` three ways in one run: one after the
 other in this process, and on a ``LocalCluster`` of 1 and 2 single-threaded worker
 processes.  Reports the wall time, records per hour, the speed-up over in-process and
-whether every result is identical to the in-process one (the fits are deterministic).
+whether every result is identical to the in-process one (the fits are deterministic;
+every process runs BLAS on one thread — rideq's command does, and so do dask's workers:
+a product's rounding may depend on the thread count).
 The per-record times also give what 1000 and 10⁵ records take (``docs/scale.md``).
 A measurement, not a test: nothing here fails on a slow machine.
 """
@@ -22,6 +24,7 @@ import time
 from pathlib import Path
 
 import rideq
+import rideq.cli  # noqa: F401  one BLAS thread before numpy loads, as the command and the workers
 from rideq.measure.calibrate import calibrate_fleet
 from rideq.measure.measurement import load_measurement
 
