@@ -134,6 +134,9 @@ class Candidate:
     #: (:data:`STOP_REASONS`)
     stopped: bool = False
     stopped_by: str = ""
+    #: the engine's (checked) expected estimates of this hypothesis, kept from its fit
+    #: for its assessment, then dropped (:func:`calibrate`)
+    models: list | None = field(default=None, repr=False, compare=False)
 
     @property
     def slope_db_per_octave(self) -> float:
@@ -567,7 +570,8 @@ def _fit(
     p = params_of(best.x)
     # the reported candidate by the engine with its accuracy check (the fit may have
     # used receptance coupling): a model the engine cannot certify ranks last
-    rp, level, noise, beta = problem.nuisance(problem.model(chain + ((name, p),)))
+    models = problem.model(chain + ((name, p),))
+    rp, level, noise, beta = problem.nuisance(models)
     rss = float(np.sum(problem.W * rp**2))
     rss = rss if math.isfinite(rss) else math.inf
     edge = 1e-3 * (hi - lo)
@@ -586,6 +590,7 @@ def _fit(
         raw=p,
         chain=tuple(chain),
         stopped=bool(best.stopped),
+        models=models,
         at_bound=tuple(
             k
             for k, u, a, b, e in zip(keys, best.x, lo, hi, edge, strict=True)
@@ -825,7 +830,8 @@ def calibrate(
         cands = [c for step in steps for c in step]
         kept = [step[0] for step in steps if step and step[0].delta_ic < -threshold]
         for c in [base, *cands]:
-            _assess(problem, c, models0 if c is base else None)
+            _assess(problem, c, models0 if c is base else c.models)
+            c.models = None  # (the result travels light: fleets pickle it)
         chosen = kept[-1] if kept else base
         verdict = _verdict(kept, chosen, base, alpha)
         twins = _twins(steps[0] if steps else [], kept)
