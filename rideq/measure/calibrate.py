@@ -829,13 +829,13 @@ def calibrate(
         steps = _forward_selection(problem, names, ctx, base, skipped, threshold, max_effects)
         cands = [c for step in steps for c in step]
         kept = [step[0] for step in steps if step and step[0].delta_ic < -threshold]
+        base.models = models0
         for c in [base, *cands]:
-            _assess(problem, c, models0 if c is base else c.models)
-            c.models = None  # (the result travels light: fleets pickle it)
+            _assess(problem, c, c.models)
         chosen = kept[-1] if kept else base
         verdict = _verdict(kept, chosen, base, alpha)
         twins = _twins(steps[0] if steps else [], kept)
-        return _result(
+        result = _result(
             problem,
             vehicle_label or vehicle.name,
             bands,
@@ -855,6 +855,14 @@ def calibrate(
             threshold,
             alpha,
         )
+        for c in [base, *cands]:
+            c.models = None  # (the result travels light: fleets pickle it)
+        return result
+
+
+def _models(problem, cand) -> list[np.ndarray]:
+    """The checked expected estimates of a candidate: kept from its fit, or computed."""
+    return cand.models if cand.models is not None else problem.model(cand.effects)
 
 
 def _validate(spectra, vehicle, track, band, effects, base_psd, auto_band):
@@ -1073,7 +1081,7 @@ def _forward_selection(problem, names, ctx, base, skipped, threshold, max_effect
         used = {n for n, _ in current.effects}
         todo = [n for n in names if n not in used]
         if steps:  # starts from the residual of the model with the effects kept so far
-            r = problem.residual_db(problem.model(current.effects))
+            r = problem.residual_db(_models(problem, current))
             ctx = _context(problem, r, _features(problem, r), [])
             todo, _ = applicable(ctx, todo)
         # a candidate matters if it can be significant or indistinguishable from a
@@ -1093,7 +1101,7 @@ def _forward_selection(problem, names, ctx, base, skipped, threshold, max_effect
 
 def _assess(problem: _Problem, cand: Candidate, models=None) -> None:
     """Error after (LSD, weighted r.m.s.) and goodness of fit of a candidate."""
-    models = problem.model(cand.effects) if models is None else models
+    models = _models(problem, cand) if models is None else models
     preds = problem.predictions(models, cand.level, cand.noise, cand.slope)
     cand.errors = _errors(problem, preds)
     cand.log_spectral_db = cand.errors["log_spectral_db"]
@@ -1155,7 +1163,7 @@ def _noise_floor_db(problem: _Problem) -> float:
 def _remaining(problem, chosen, families) -> list[dict]:
     """Residual peaks and dips left by the final model, and whether they scale with
     speed (across several records)."""
-    r = problem.residual_db(problem.model(chosen.effects))
+    r = problem.residual_db(_models(problem, chosen))
     lams = [f["wavelength_m"] for f in families]
     out = []
     for m, ft in zip(problem.spectra, _features(problem, r), strict=True):
@@ -1177,7 +1185,7 @@ def _remaining(problem, chosen, families) -> list[dict]:
 
 def _spectra_out(problem, base, models0, chosen) -> list[dict]:
     """Measured, declared ("before"), baseline and final ("after") spectra per record."""
-    final = problem.model(chosen.effects) if chosen is not base else models0
+    final = _models(problem, chosen) if chosen is not base else models0
     pb = problem.predictions(models0, base.level, base.noise, base.slope)
     pa = problem.predictions(final, chosen.level, chosen.noise, chosen.slope)
     return [
