@@ -1026,9 +1026,10 @@ def _unseen(problem, name: str, fixed: dict, starts: list[dict], chain=()) -> st
     and effects that move the output are always seen."""
     if problem.base_psd is not None or not starts:
         return None
-    veh, trk = problem.vehicle, problem.track
+    veh, trk, read = problem.vehicle, problem.track, None
     for n, params in chain:
-        veh, trk, _ = apply_effect(veh, trk, n, params, problem.context)
+        veh, trk, o = apply_effect(veh, trk, n, params, problem.context)
+        read = o or read  # a kept seat: the prediction reads its output
     decided = False
     for start in starts:
         try:
@@ -1038,7 +1039,7 @@ def _unseen(problem, name: str, fixed: dict, starts: list[dict], chain=()) -> st
         if v2 is veh or out is not None:
             return None
         for m in problem.spectra:
-            seen = _seen_dofs(veh, v2, m)
+            seen = _seen_dofs(veh, v2, m, read)
             if seen:
                 return None
             decided = decided or seen is False  # (None: this start changes nothing)
@@ -1047,9 +1048,10 @@ def _unseen(problem, name: str, fixed: dict, starts: list[dict], chain=()) -> st
     return "acts only on motions uncoupled from the measured direction (no line can change)"
 
 
-def _seen_dofs(v1, v2, m) -> bool | None:
-    """Whether trial ``v2`` changes a DOF in a block the sensor of ``m`` reads (True),
-    changes DOFs only elsewhere (False), or changes nothing (None)."""
+def _seen_dofs(v1, v2, m, output: str | None = None) -> bool | None:
+    """Whether trial ``v2`` changes a DOF in a block the sensor of ``m`` (or the
+    attachment ``output`` the prediction reads) reads (True), changes DOFs only
+    elsewhere (False), or changes nothing (None)."""
     x, y, z = m.position
     z = v1.floor_height() if z is None else z
     a = v1.assemble(m.speed, {"sensor": (x, y, z)})
@@ -1066,7 +1068,7 @@ def _seen_dofs(v1, v2, m) -> bool | None:
         changed[old] |= (Y[old] != X).any(axis=1)
     if not changed.any():
         return None
-    row = b.outputs[b.output_index(f"{v2.family.carbody}.sensor.{m.direction}")]
+    row = b.outputs[b.output_index(output or f"{v2.family.carbody}.sensor.{m.direction}")]
     read = row != 0
     blocks = coupled_blocks(b.M, b.C, b.K)
     return any(changed[blk].any() and read[blk].any() for blk in blocks)
