@@ -18,7 +18,9 @@ In one run, on the same machine:
   residual evaluations (model predictions) each calibration made.
 
 Reports best and median wall times and the ratio calibration / sweep (issue 21
-item 7 and issue 22 item 1 ask for ≤ 2, end to end).  A measurement, not a
+item 7 and issue 22 item 1 ask for ≤ 2, end to end), and whether dask is installed:
+with it, xarray's netCDF writer imports ``dask.distributed`` in every sweep (about
+0.35 s of the yardstick), so the ratios are lower than in the default install.  A measurement, not a
 test: nothing here fails on a slow machine.
 """
 
@@ -173,6 +175,12 @@ def main() -> None:
             )
     out["load_average"] = os.getloadavg()
     print(f"load average {out['load_average']}")
+    import importlib.util
+
+    # with dask installed, xarray's netCDF writer imports dask.distributed in every sweep
+    # (about 0.35 s of the yardstick): the ratios depend on the environment
+    out["dask_installed"] = importlib.util.find_spec("dask") is not None
+    print(f"dask installed: {out['dask_installed']} (the sweep then pays its import)")
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=2))
 
