@@ -178,13 +178,14 @@ def receptance(lin, frequency) -> Receptance | None:
     )
 
 
-def touched_dofs(base: Receptance, lin) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def touched_dofs(base, lin) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """(P, old, new): the baseline DOFs P the trial ``lin`` changes (its matrices,
     input matrices or coupling to new DOFs), the position in ``lin`` of every
     baseline DOF, and the positions of the new DOFs; None if a baseline DOF is
-    missing from the trial or the inputs differ."""
+    missing from the trial, the inputs, the speed or the delays differ.  ``base`` a
+    :class:`Receptance` or an assembled system."""
     pos = {d: i for i, d in enumerate(lin.dofs)}
-    if any(d not in pos for d in base.dofs) or tuple(lin.inputs) != base.inputs:
+    if any(d not in pos for d in base.dofs) or tuple(lin.inputs) != tuple(base.inputs):
         return None
     if float(lin.speed) != base.speed:
         return None
@@ -198,7 +199,8 @@ def touched_dofs(base: Receptance, lin) -> tuple[np.ndarray, np.ndarray, np.ndar
     if new.size:
         hit |= (T[:, :n, n:] != 0).any(axis=(0, 2)) | (T[:, n:, :n] != 0).any(axis=(0, 1))
     hit |= (lin.Bk[old] != base.Bk).any(axis=1) | (lin.Bc[old] != base.Bc).any(axis=1)
-    if not np.array_equal(np.asarray(lin.delays(), dtype=float), base.delays):
+    delays = base.delays() if callable(base.delays) else base.delays
+    if not np.array_equal(np.asarray(lin.delays(), dtype=float), delays):
         return None
     return np.flatnonzero(hit), old, new
 
@@ -228,10 +230,12 @@ def stable(lin, changed: np.ndarray | None = None, base: Receptance | None = Non
 def _baseline_stable(base: Receptance, lin, block: np.ndarray) -> bool:
     """Stability of the baseline blocks that make up an unchanged trial block."""
     memo = base.stability
-    pos = {d: i for i, d in enumerate(base.dofs)}
-    idx = np.array([pos[lin.dofs[i]] for i in block], dtype=int)
+    if "blocks" not in memo:  # (once per baseline)
+        memo["blocks"] = coupled_blocks(base.M, base.C, base.K)
+        memo["pos"] = {d: i for i, d in enumerate(base.dofs)}
+    idx = np.array([memo["pos"][lin.dofs[i]] for i in block], dtype=int)
     ok = True
-    for b in coupled_blocks(base.M, base.C, base.K):
+    for b in memo["blocks"]:
         if np.isin(b, idx).any():
             key = b.tobytes()
             if key not in memo:

@@ -743,17 +743,18 @@ def output_psd(
     if method in ("auto", "modal"):
         if eng.modal_ready():
             path = "modal"
-            res, bound = eng.check(w, "modal", Sk, order) if check else (np.nan, np.nan)
+            if check:
+                res, bound = eng.check(w, "modal", Sk, order)
         elif method == "modal":
             raise _refuse_modal()
     if not check:
-        res, bound = np.nan, 0.0  # nothing certified (reported as NaN below)
-    elif method == "direct" or (method == "auto" and not bound <= MODAL_ERROR_LIMIT):
-        path = "direct"
-        res, bound = eng.check(w, "direct", Sk, order)
-    if not bound <= FORWARD_ERROR_LIMIT:
-        return PSDResult(nan, eng.eigenvalues, True, False, res, path, kinds, bound)
-    bound = bound if check else np.nan
+        res, bound = np.nan, np.nan  # nothing certified
+    else:
+        if method == "direct" or (method == "auto" and not bound <= MODAL_ERROR_LIMIT):
+            path = "direct"
+            res, bound = eng.check(w, "direct", Sk, order)
+        if not bound <= FORWARD_ERROR_LIMIT:
+            return PSDResult(nan, eng.eigenvalues, True, False, res, path, kinds, bound)
     g = np.zeros((D.shape[0], f.size)) if out is None else out
     if out is not None:
         g.fill(0.0)

@@ -54,6 +54,7 @@ from scipy.optimize import least_squares
 
 from .._cluster import resolve_client
 from .._progress import report
+from ..coupling import touched_dofs
 from ..effects import FitContext, applicable, apply_effect, get_effect
 from ..errors import InputError
 from ..model.assembler import reuse_stamps
@@ -979,11 +980,12 @@ def _fit_all(
     :func:`_fit`)."""
     cands = []
     best = math.inf  # lowest BIC reached so far (achieved, so a valid bound)
+    extended = None if problem.base_psd is not None else _extended(problem, chain)
     for k, name in enumerate(names):
         report(k, len(names))  # progress on the terminal when the CLI opened a task
         eff = get_effect(name)
         for fixed in eff.choices(ctx):
-            unseen = _unseen(problem, name, fixed, eff.fit_starts(ctx, fixed), chain)
+            unseen = _unseen(problem, name, fixed, eff.fit_starts(ctx, fixed), extended)
             if unseen:
                 if chain == ():
                     skipped.append({"name": name, "variant": _jsonable(fixed), "reason": unseen})
@@ -1013,23 +1015,21 @@ def _fit_all(
     return cands
 
 
-def _unseen(problem, name: str, fixed: dict, starts: list[dict], chain=()) -> str | None:
+def _unseen(problem, name: str, fixed: dict, starts: list[dict], base=None) -> str | None:
     """Why the variant ``fixed`` of effect ``name`` cannot change any prediction of
-    ``problem`` (None when it can, or when that is not certain).
+    ``problem`` (None when it can, or when that is not certain); ``base`` the model
+    it extends (:func:`_extended`; default the declared one).
 
-    Structural and exact: at every start, the DOFs the effect changes or adds (rows
-    and columns of M, C, K and the input matrices that differ from the model it
-    extends) all lie in uncoupled blocks (:func:`rideq.model.system.coupled_blocks`)
-    that hold no DOF the sensor reads — e.g. a lateral suspension element on a
-    vertical record of a vehicle whose vertical and lateral motions are uncoupled.
-    A start that changes nothing (a scale of 1) decides nothing; track-side effects
-    and effects that move the output are always seen."""
+    Structural and exact: at every start, the DOFs the effect changes or adds
+    (:func:`rideq.coupling.touched_dofs`) all lie in uncoupled blocks
+    (:func:`rideq.model.system.coupled_blocks`) that hold no DOF the prediction's
+    output reads — e.g. a lateral suspension element on a vertical record of a
+    vehicle whose vertical and lateral motions are uncoupled.  A start that changes
+    nothing (a scale of 1) decides nothing; track-side effects and effects that move
+    the output are always seen."""
     if problem.base_psd is not None or not starts:
         return None
-    veh, trk, read = problem.vehicle, problem.track, None
-    for n, params in chain:
-        veh, trk, o = apply_effect(veh, trk, n, params, problem.context)
-        read = o or read  # a kept seat: the prediction reads its output
+    veh, trk, read, lins = _extended(problem, ()) if base is None else base
     decided = False
     for start in starts:
         try:
@@ -1038,8 +1038,8 @@ def _unseen(problem, name: str, fixed: dict, starts: list[dict], chain=()) -> st
             return None
         if v2 is veh or out is not None:
             return None
-        for m in problem.spectra:
-            seen = _seen_dofs(veh, v2, m, read)
+        for m, a in zip(problem.spectra, lins, strict=True):
+            seen = _seen_dofs(a, v2.assemble(m.speed, _sensor(v2, m)), v2, m, read)
             if seen:
                 return None
             decided = decided or seen is False  # (None: this start changes nothing)
@@ -1048,30 +1048,37 @@ def _unseen(problem, name: str, fixed: dict, starts: list[dict], chain=()) -> st
     return "acts only on motions uncoupled from the measured direction (no line can change)"
 
 
-def _seen_dofs(v1, v2, m, output: str | None = None) -> bool | None:
-    """Whether trial ``v2`` changes a DOF in a block the sensor of ``m`` (or the
-    attachment ``output`` the prediction reads) reads (True), changes DOFs only
-    elsewhere (False), or changes nothing (None)."""
+def _sensor(vehicle, m) -> dict:
     x, y, z = m.position
-    z = v1.floor_height() if z is None else z
-    a = v1.assemble(m.speed, {"sensor": (x, y, z)})
-    b = v2.assemble(m.speed, {"sensor": (x, y, z)})
-    if not set(a.dofs) <= set(b.dofs) or tuple(a.inputs) != tuple(b.inputs):
+    return {"sensor": (x, y, vehicle.floor_height() if z is None else z)}
+
+
+def _extended(problem, chain) -> tuple:
+    """The model a step's variants extend: (vehicle, track, output read, its assembled
+    system per measurement) — once per step for :func:`_unseen`."""
+    veh, trk, read = problem.vehicle, problem.track, None
+    for n, params in chain:
+        veh, trk, o = apply_effect(veh, trk, n, params, problem.context)
+        read = o or read  # a kept seat: the prediction reads its output
+    return veh, trk, read, [veh.assemble(m.speed, _sensor(veh, m)) for m in problem.spectra]
+
+
+def _seen_dofs(a, b, vehicle, m, output: str | None = None) -> bool | None:
+    """Whether the trial system ``b`` changes a DOF of ``a`` (or adds one) in a block
+    the sensor of ``m`` (or the attachment ``output`` the prediction reads) reads
+    (True), changes DOFs only elsewhere (False), or changes nothing (None)."""
+    t = touched_dofs(a, b)
+    if t is None:
         return True  # not a plain extension: do not decide
-    old = np.array([b.dofs.index(d) for d in a.dofs], dtype=int)
-    changed = np.ones(len(b.dofs), dtype=bool)  # the new DOFs
-    changed[old] = False
-    for X, Y in ((a.M, b.M), (a.C, b.C), (a.K, b.K)):
-        d = Y[np.ix_(old, old)] != X
-        changed[old] |= d.any(axis=0) | d.any(axis=1)
-    for X, Y in ((a.Bk, b.Bk), (a.Bc, b.Bc)):
-        changed[old] |= (Y[old] != X).any(axis=1)
+    P, old, new = t
+    changed = np.zeros(len(b.dofs), dtype=bool)
+    changed[old[P]] = True
+    changed[new] = True
     if not changed.any():
         return None
-    row = b.outputs[b.output_index(output or f"{v2.family.carbody}.sensor.{m.direction}")]
+    row = b.outputs[b.output_index(output or f"{vehicle.family.carbody}.sensor.{m.direction}")]
     read = row != 0
-    blocks = coupled_blocks(b.M, b.C, b.K)
-    return any(changed[blk].any() and read[blk].any() for blk in blocks)
+    return any(changed[blk].any() and read[blk].any() for blk in coupled_blocks(b.M, b.C, b.K))
 
 
 def _forward_selection(problem, names, ctx, base, skipped, threshold, max_effects):
