@@ -30,8 +30,9 @@ __all__ = [
 #: BLAS threads of a command, unless the user sets them: rideq's products are thin and its
 #: factorisations small, where BLAS threads bring no wall time and spin the other cores
 #: (measured, alternating in one loop: a coach calibration 5.6-6.5 s wall either way, 5.8-6.3 s
-#: of CPU on one thread, 10.5-11.6 s on two); commands parallelise over records and speeds instead (fleets, studies).  Set
-#: before numpy is first imported (OpenBLAS reads it when it loads).
+#: of CPU on one thread, 10.5-11.6 s on two); commands parallelise over records and speeds
+#: instead (fleets, studies).  Set before numpy is first imported (OpenBLAS reads it when it
+#: loads).
 BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 for _name, _value in BLAS_THREADS.items():
     os.environ.setdefault(_name, _value)
