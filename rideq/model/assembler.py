@@ -22,8 +22,9 @@ __all__ = ["Model", "reuse_stamps", "shared_build"]
 
 #: The memo of :func:`reuse_stamps` (None outside it): ``builds`` maps a build key to
 #: (owner, model), ``stamps`` maps ``id(element)`` to its :class:`_Stamped` record,
-#: ``rows`` (id(body), point, direction) to (body, its row block), ``hits`` counts the
-#: elements whose recorded stamps were re-used.
+#: ``rows`` (id(body), point, direction) to (body, its row block), ``prefixes`` the
+#: partial sums of the first large model assembled (:class:`_Prefix`), ``hits`` counts
+#: the elements whose recorded stamps were re-used.
 _REUSE: contextvars.ContextVar[dict | None] = contextvars.ContextVar("rideq_reuse", default=None)
 
 
@@ -395,6 +396,110 @@ def _is_other(calls, laws) -> bool:
     )
 
 
+#: Memory for the partial sums kept of one model in :class:`_Prefix` [bytes].
+PREFIX_BYTES = 16 * 2**20
+
+
+class _Prefix:
+    """Partial sums of a model's assembly after its first j elements (see
+    :func:`reuse_stamps`), for models that start with the same bodies and elements.
+
+    A trial vehicle of a calibration holds the declared vehicle's bodies (the same
+    objects, first, at the same offsets) and its elements up to the first one an
+    effect replaced, then its own: a suspended mass appends a body and two
+    elements, scaled dampers replace a few in the middle.  Its template then
+    starts from the declared model's sums after the longest shared first part
+    (kept every ``step`` elements, :data:`PREFIX_BYTES` per model) and adds only
+    the rest.  Per matrix entry the contributions still arrive in element order, so
+    the sums are bitwise those of a fresh assembly; the new DOFs start as a fresh
+    assembly starts them (their masses, modal stiffness and damping) — no element
+    of the shared part touches them.  Only elements whose stamps are recorded for
+    re-use (rows only, :class:`_Stamped`) may be in the shared part."""
+
+    __slots__ = ("bodies", "names", "elements", "wheels", "n", "step", "sums", "others", "ok")
+
+    @classmethod
+    def lookup(cls, memo, model: Model, st0: _Assembly) -> tuple[_Prefix, int] | None:
+        """(kept model, j): the longest kept first part of ``model``'s elements."""
+        if memo is None or not memo.get("prefixes"):
+            return None
+        bodies = list(model.bodies.values())
+        best = None
+        for pre in memo["prefixes"]:
+            nb = len(pre.bodies)
+            if len(bodies) < nb or model.wheels != pre.wheels:
+                continue
+            if any(b is not c for b, c in zip(bodies, pre.bodies, strict=False)):
+                continue
+            if tuple(list(model.bodies)[:nb]) != pre.names:
+                continue
+            els, mine = model.elements, pre.elements
+            j = 0
+            top = min(len(els), len(mine))
+            while j < top and els[j] is mine[j]:
+                j += 1
+            j = max((k for k in pre.sums if k <= j), default=0)
+            if j and (best is None or j > best[1]):
+                best = (pre, j)
+        return best
+
+    @classmethod
+    def recorder(cls, memo, model: Model, st0: _Assembly, start: int) -> _Prefix | None:
+        """A record of this model's partial sums if it is the first model of 8 or
+        more elements assembled inside :func:`reuse_stamps` (in a calibration: the
+        declared vehicle, which every trial vehicle extends)."""
+        if memo is None or start or len(model.elements) < 8 or "prefixes" in memo:
+            return None
+        memo["prefixes"] = []
+        pre = cls()
+        pre.bodies = tuple(model.bodies.values())
+        pre.names = tuple(model.bodies)
+        pre.elements = tuple(model.elements)
+        pre.wheels = dict(model.wheels)
+        pre.n = st0.n
+        size = 8 * 6 * st0.n * st0.n + 1
+        count = max(1, PREFIX_BYTES // size)
+        pre.step = max(1, -(-len(pre.elements) // count))
+        pre.sums, pre.others, pre.ok = {}, {}, True
+        return pre
+
+    def wants(self, i: int) -> bool:
+        return self.ok and i > 0 and i % self.step == 0
+
+    def keep(self, j: int, parts, inputs, other) -> None:
+        if self.ok:
+            self.sums[j] = (
+                {w: p.copy() for w, p in parts.items()},
+                {ch: a.copy() for ch, a in inputs.items()},
+            )
+            self.others[j] = tuple(other)
+
+    def check(self, i: int, el: Element) -> None:
+        """Stop keeping sums past an element whose stamps are not recorded for re-use."""
+        if self.ok:
+            hit = _REUSE.get()["stamps"].get(id(el))
+            if hit is None or hit.el is not el:
+                self.ok = False
+                self.sums = {j: v for j, v in self.sums.items() if j <= i}
+
+    def store(self) -> None:
+        if self.sums:
+            _REUSE.get()["prefixes"].append(self)
+
+    def restore(self, j: int, parts, inputs, n: int) -> list:
+        """Load the sums after element j into ``parts``/``inputs`` (n DOFs, the kept
+        model's first); returns the elements of another speed law among them."""
+        sums, ins = self.sums[j]
+        m = self.n
+        for what, p in sums.items():
+            parts[what][:, :m, :m] = p
+        for ch, a in ins.items():
+            full = np.zeros((2, 2, n))
+            full[:, :, :m] = a
+            inputs[ch] = full
+        return list(self.others[j])
+
+
 class _Template:
     """The assembled model split as X₀ + X₁/V (see :meth:`Model.assemble`)."""
 
@@ -417,7 +522,18 @@ class _Template:
                 np.add.at(parts[what][lw].reshape(-1), flat, np.concatenate([v for _, v in items]))
             pending.clear()
 
-        for el in model.elements:
+        elements = model.elements
+        start, prefix = 0, _Prefix.lookup(memo, model, st0)
+        if prefix is not None:  # the partial sums of a shared first part of the elements
+            start = prefix[1]
+            self.other = prefix[0].restore(start, parts, inputs, n)
+            memo["hits"] += start
+        record = _Prefix.recorder(memo, model, st0, start)
+        for i in range(start, len(elements)):
+            el = elements[i]
+            if record is not None and record.wants(i):
+                flush()
+                record.keep(i, parts, inputs, self.other)
             hit = _Stamped.find(memo, el, st0)
             if hit is not None and not hit.other:
                 flat = hit.flat(n)
@@ -449,7 +565,12 @@ class _Template:
                     for lw in (0, 1):
                         if law[0][lw]:
                             parts[what][lw] += law[0][lw] * np.outer(a, b)
+            if record is not None:
+                record.check(i, el)
         flush()
+        if record is not None:
+            record.keep(len(elements), parts, inputs, self.other)
+            record.store()
         self.M = parts["M"][0]
         self.K0, self.K1 = parts["K"]
         self.C0, self.C1 = parts["C"]

@@ -147,3 +147,40 @@ def test_an_element_that_does_not_declare_rows_only_is_stamped_afresh():
         kb = b.assemble(1.0).K
         assert memo["hits"] == 0
     np.testing.assert_array_equal(kb, np.full((2, 2), 1e3))
+
+
+@pytest.mark.parametrize("budget", [None, 1])
+def test_trials_start_from_the_declared_models_partial_sums(monkeypatch, budget):
+    """A trial that appends a body (a box) or replaces elements in the middle (scaled
+    secondary dampers) starts from the declared coach's partial sums after the
+    elements they share: bitwise a fresh assembly, with the shared part counted as
+    re-used.  ``budget`` 1 byte keeps one set of sums only (after the last element)."""
+    from rideq.vehicles.modifiers import ScaleElements
+
+    if budget is not None:
+        monkeypatch.setattr(assembler, "PREFIX_BYTES", budget)
+    veh = rideq.load_vehicle("icf_gs")
+    n = len(veh.model().elements)
+    box = veh.with_attachment(SuspendedMass("box", 2.0, 2000.0, 6.0, 0.1))
+    worn = box.with_attachment(ScaleElements("secondary_vertical", damping_scale=0.4))
+    first = [i for i, e in enumerate(worn.model().elements) if e.role == "secondary_vertical"][0]
+    with reuse_stamps() as memo:
+        veh.assemble(27.0)
+        assert memo["prefixes"] and memo["hits"] == 0
+        got = box.assemble(27.0)
+        assert memo["hits"] == n  # the whole declared part from its sums
+        assert _same(got, _fresh(box))
+        before = memo["hits"]
+        got = worn.assemble(27.0)
+        assert _same(got, _fresh(worn))
+        assert memo["hits"] - before >= (first if budget is None else 0)
+        other = rideq.load_vehicle("shinkansen100")  # another model: no shared part
+        assert _same(other.assemble(80.0), _fresh(other, 80.0))
+
+
+def _fresh(veh, speed=27.0):
+    token = assembler._REUSE.set(None)
+    try:
+        return veh.assemble(speed)
+    finally:
+        assembler._REUSE.reset(token)
