@@ -194,11 +194,11 @@ def predict(
         # |T|²·Ŝ_floor line by line is the like-with-like prediction
         return model_psd(np.asarray(lines, dtype=float))
 
-    random = track.without_periodic()  # the lines go through the kernel (_line_part)
     random_part = None
     if coupling is not None:
-        random_part = _coupled_part(coupling, lin, row, random, meas, lines)
+        random_part = _coupled_part(coupling, lin, row, track, meas, lines)
     if random_part is None:
+        random = track.without_periodic()  # the lines go through the kernel (_line_part)
         random_part = _engine_part(lin, row, random, meas, lines, checked=coupling is None)
     if cache is not None:
         cache.update(lin=lin, row=row, random=random_part)
@@ -221,14 +221,15 @@ def _engine_part(lin, row, random, meas: MeasuredSpectrum, lines, checked=True) 
     return expected_welch(model_psd, lines, meas.estimate)
 
 
-def _coupled_part(coupling: dict, lin, row, random, meas: MeasuredSpectrum, lines):
-    """Expected estimate of the random part by receptance coupling on the baseline
-    of ``coupling`` (None when it does not apply: one-third-octave bands, a
+def _coupled_part(coupling: dict, lin, row, track, meas: MeasuredSpectrum, lines):
+    """Expected estimate of the random part of ``track`` by receptance coupling on the
+    baseline of ``coupling`` (None when it does not apply: one-third-octave bands, a
     modification that is not low-rank, an unstable trial …).
 
     The output PSD is formed as the engine forms it: G = Σ_k |ω² Y_k|² S_k over
     the irregularity types (wheel delays in Y_k), S_k the input PSDs of
-    :func:`rideq.excitation.input_psds`."""
+    :func:`rideq.excitation.input_psds` of the random part (kept in ``coupling`` for
+    the same track object, speed and types: the trials of a fit share them)."""
     grid = welch_grid(lines, meas.estimate)
     if grid is None:
         return None
@@ -243,7 +244,14 @@ def _coupled_part(coupling: dict, lin, row, random, meas: MeasuredSpectrum, line
     Y = coupled_response(base, lin, row)
     if Y is None:
         return None
-    S = input_psds(lin, random, grid)
+    kept = coupling.get("psds")
+    if kept is None or kept[0] is not track or kept[1] != (lin.speed, lin.kinds, grid.size):
+        kept = coupling["psds"] = (
+            track,  # (held: its id cannot be re-used while kept)
+            (lin.speed, lin.kinds, grid.size),
+            input_psds(lin, track.without_periodic(), grid),
+        )
+    S = kept[2]
     g = np.zeros(grid.size)
     for i, k in enumerate(base.kinds):
         if k in S:

@@ -40,3 +40,24 @@ def test_fit_prediction_equals_the_checked_engine(tmp_path, vname, name, params)
     np.testing.assert_allclose(fast, checked, rtol=2 * FORWARD_ERROR_LIMIT, atol=0)
     base = predict(veh, trk, m, lines)
     assert np.max(np.abs(fast / base - 1)) > 1e-3  # the effect shows
+
+
+def test_a_kept_coupling_follows_the_track_it_is_given(tmp_path):
+    """The coupling dict keeps the input PSDs of the track it last saw: the same dict
+    with another track (four times the level) gives that track's prediction."""
+    veh, trk = rideq.load_vehicle("shinkansen100"), rideq.load_track("german-low")
+    rec = synthetic_measurement(veh, trk, 120.0, 3.0, duration=40.0, seed=2)
+    rec.write(tmp_path / "r.csv")
+    m = load_measurement(tmp_path / "r.csv").spectrum
+    lines = m.estimate.frequency[(m.estimate.frequency > 1.5) & (m.estimate.frequency < 20)]
+    params = dict(position_m=1.0, mass_kg=2500.0, frequency_hz=7.0, damping_ratio=0.1)
+    v2 = apply_effect(veh, trk, "suspended_mass", params, {"position_m": 3.0})[0]
+    loud = trk.scaled(4.0)
+    kept = {"vehicle": veh}
+    first = predict(v2, trk, m, lines, coupling=kept)
+    assert "psds" in kept  # the coupled path was taken and kept its inputs
+    again = predict(v2, loud, m, lines, coupling=kept)
+    np.testing.assert_allclose(
+        again, predict(v2, loud, m, lines, coupling={"vehicle": veh}), rtol=1e-12
+    )
+    np.testing.assert_allclose(again, 4.0 * first, rtol=1e-9)
