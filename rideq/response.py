@@ -147,16 +147,7 @@ def modal_basis(lin: LinearSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
 def _eig(M: np.ndarray, C: np.ndarray, K: np.ndarray):
     """(λ, V, W, cond, ‖A‖₁) of the state matrix of M, C, K (see :func:`modal_basis`)."""
     n = M.shape[0]
-    Minv = np.linalg.inv(M)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ K
-    A[n:, n:] = -Minv @ C
-    if not np.isfinite(A).all():  # M numerically singular (a massless body): no modal basis
-        raise ModelError(
-            "the mass matrix is numerically singular (M^-1 K or M^-1 C is not finite): check "
-            "for a body or attachment with a vanishing mass or inertia"
-        )
+    A, Minv = _state(M, C, K)
     lam, V = np.linalg.eig(A)
     norm = float(np.linalg.norm(A, 1))
     try:
@@ -167,6 +158,28 @@ def _eig(M: np.ndarray, C: np.ndarray, K: np.ndarray):
     if not np.isfinite(cond):
         return lam, V, np.full((2 * n, n), np.nan), np.inf, norm
     return lam, V, Vinv[:, n:] @ Minv, cond, norm
+
+
+def _state(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(A, M⁻¹): the state matrix [0 I; −M⁻¹K −M⁻¹C]; ModelError if M is singular."""
+    n = M.shape[0]
+    Minv = np.linalg.inv(M)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ K
+    A[n:, n:] = -Minv @ C
+    if not np.isfinite(A).all():  # M numerically singular (a massless body): no modal basis
+        raise ModelError(
+            "the mass matrix is numerically singular (M^-1 K or M^-1 C is not finite): check "
+            "for a body or attachment with a vanishing mass or inertia"
+        )
+    return A, Minv
+
+
+def _eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """The eigenvalues alone of the state matrix of M, C, K (LAPACK geev without
+    vectors: they may differ from :func:`_eig`'s in the last bits)."""
+    return np.linalg.eigvals(_state(M, C, K)[0])
 
 
 def is_stable(eigenvalues: np.ndarray, tol: float = 1e-9) -> bool:
@@ -216,7 +229,12 @@ class _Engine:
     lines small enough for one BLAS thread (:data:`_SERIAL_PRODUCT`).
     """
 
-    def __init__(self, lin: LinearSystem, rows: np.ndarray, kinds: Sequence[str]) -> None:
+    def __init__(
+        self, lin: LinearSystem, rows: np.ndarray, kinds: Sequence[str], lean: bool = False
+    ) -> None:
+        """``lean``: a block that no output row reads gets its eigenvalues alone (its
+        stability), no modal basis — for :func:`output_psd` without its accuracy check,
+        whose outputs it cannot change (its Bauer–Fike bound is then unknown: inf)."""
         self.lin = lin
         self.D = rows
         delays = lin.delays()
@@ -237,6 +255,11 @@ class _Engine:
         self.eig_error = 0.0  # Bauer–Fike bound cond(V)·ε·‖A‖ on the eigenvalue errors [rad/s]
         for idx in decoupled_blocks(lin):
             sub = np.ix_(idx, idx)
+            if lean and not np.any(rows[:, idx]):
+                lam = _eigenvalues(lin.M[sub], lin.C[sub], lin.K[sub])
+                self.eigenvalues.append(lam)
+                self.eig_error = np.inf
+                continue
             lam, V, W, cond, norm = _eig(lin.M[sub], lin.C[sub], lin.K[sub])
             self.eigenvalues.append(lam)
             self.cond = max(self.cond, cond)
@@ -729,7 +752,7 @@ def output_psd(
     f = validate_frequency(frequency)
     D = lin.outputs if rows is None else np.asarray(rows, dtype=float)
     w = 2 * np.pi * f
-    eng = _Engine(lin, D, [k for k in lin.kinds if k in input_psd])
+    eng = _Engine(lin, D, [k for k in lin.kinds if k in input_psd], lean=not check)
     kinds = tuple(eng.kinds)
     nan = np.full((D.shape[0], f.size), np.nan) if out is None else out
     nan.fill(np.nan)

@@ -413,3 +413,31 @@ def test_unchecked_psd_is_the_checked_one_and_still_decides_stability():
     C[j, j] = -3 * abs(C[j, j])  # a growing bounce mode
     bad = output_psd(dataclasses.replace(lin, C=C), S, f, check=False)
     assert not bad.stable and np.isnan(bad.psd).all()
+
+
+def test_unchecked_psd_of_vertical_outputs_still_decides_the_lateral_blocks_stability():
+    """Without the check, a block that no output reads (the coach's lateral block under
+    vertical outputs) gets its eigenvalues alone: the PSD is bitwise the checked one,
+    and a growing lateral mode still makes it NaN."""
+    import dataclasses
+
+    import rideq
+    from rideq.excitation import input_psds
+    from rideq.response import _Engine, output_psd
+
+    veh, trk = rideq.load_vehicle("icf_gs"), rideq.load_track("german-low")
+    lin = veh.assemble(30.0)
+    rows = lin.outputs[[i for i, n in enumerate(lin.output_names) if n.endswith(".z")]]
+    f = np.linspace(0.2, 30.0, 700)
+    S = input_psds(lin, trk, f)
+    ref, got = output_psd(lin, S, f, rows=rows), output_psd(lin, S, f, rows=rows, check=False)
+    np.testing.assert_array_equal(got.psd, ref.psd)
+    assert len(_Engine(lin, rows, list(S), lean=True).blocks) == 1  # the vertical block only
+    np.testing.assert_allclose(
+        np.sort_complex(got.eigenvalues), np.sort_complex(ref.eigenvalues), rtol=1e-9
+    )
+    j = lin.dofs.index("carbody.y")
+    C = lin.C.copy()
+    C[j, j] = -3 * abs(C[j, j])  # a growing lateral mode: no vertical output shows it
+    bad = output_psd(dataclasses.replace(lin, C=C), S, f, rows=rows, check=False)
+    assert not bad.stable and np.isnan(bad.psd).all()
