@@ -633,7 +633,9 @@ class _Residual:
     def __init__(self, resid, lo, hi):
         self.resid, self.lo, self.hi = resid, lo, hi
         self.nfev = 0
-        self._last: tuple = (None, None)
+        # every point evaluated (the scan of the starts included): a start polished
+        # or tested later costs no second evaluation of its residual
+        self._seen: dict[bytes, np.ndarray] = {}
         self.J, self._jkey = None, None
         self._prev = None  # (u, f) where self.J was formed
         self._updates = 0  # Broyden updates since the last difference Jacobian
@@ -641,11 +643,10 @@ class _Residual:
 
     def __call__(self, u):
         key = np.asarray(u, dtype=float).tobytes()
-        if self._last[0] == key:
-            return self._last[1]
-        self.nfev += 1
-        r = self.resid(np.asarray(u, dtype=float))
-        self._last = (key, r)
+        r = self._seen.get(key)
+        if r is None:
+            self.nfev += 1
+            r = self._seen[key] = self.resid(np.asarray(u, dtype=float))
         return r
 
     def jac(self, u, exact: bool = False):
@@ -675,7 +676,7 @@ class _Residual:
         return J.copy()
 
     def _keep(self, u, f0, J, exact):
-        self._last = (u.tobytes(), f0)
+        self._seen[u.tobytes()] = f0
         self.J, self._jkey, self.exact = J, u.tobytes(), exact
         self._prev = (u.copy(), f0)
 

@@ -252,3 +252,22 @@ def test_leader_stop_changes_no_decision(monkeypatch):
     assert {(c["name"], tuple(c["on_top_of"])) for c in fast["candidates"]} == {
         (c["name"], tuple(c["on_top_of"])) for c in full["candidates"]
     }
+
+
+def test_polish_evaluates_no_point_twice():
+    """The fit's residual is called once per distinct point: a start scanned and then
+    polished (or tested before polishing) is not evaluated again, and ``nfev`` counts
+    the calls.  On a 2-parameter quadratic with three starts the best start is found."""
+    import rideq.measure.calibrate as cal
+
+    calls = []
+    t = np.linspace(0.0, 1.0, 40)
+
+    def resid(u):
+        calls.append(np.asarray(u, dtype=float).tobytes())
+        return u[0] + u[1] * t - (0.3 + 0.7 * t)
+
+    lo, hi = np.array([-5.0, -5.0]), np.array([5.0, 5.0])
+    sol = cal._polish(resid, [[0.0, 0.0], [1.0, 1.0], [-1.0, 2.0]], lo, hi, 50, 40.0, 1e-12)
+    assert len(calls) == len(set(calls)) == sol.nfev_total
+    np.testing.assert_allclose(sol.x, [0.3, 0.7], atol=1e-6)
