@@ -579,7 +579,13 @@ class _Template:
         stack = np.stack(cols, axis=-1) if cols else np.zeros((2, 2, n, 0))
         self.Bk0, self.Bk1 = stack[0, 0], stack[1, 0]
         self.Bc0, self.Bc1 = stack[0, 1], stack[1, 1]
-        self.D = np.array([st0.row(p, d) for _, (p, d) in outs]).reshape(len(outs), n)
+        self.D = np.zeros((len(outs), n))  # output rows, filled on their bodies' DOFs
+        for k, (_, (p, d)) in enumerate(outs):
+            if p is not None:
+                body = model.bodies[p.body]
+                i0 = st0.offsets[body.name]
+                block = _body_row(body, p, d)
+                self.D[k, i0 : i0 + block.size] = block
         self.wheel_positions = np.array([model.wheels[i] for i in sorted(model.wheels)])
         self.symmetric = all(el.symmetric for el in model.elements)
         self._st0 = st0
