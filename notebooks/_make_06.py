@@ -121,7 +121,7 @@ md(r"""
 
 The same loop on the record without an effect, on passengers, and on an antisymmetric floor
 mode of the light-rail car (AALRT, 100 km/h). Each record takes about 1.5-6 s here on a 2-core machine (the shipped null and equipment
-records 1.5× and 2.4× a one-speed `rideq sweep` of their vehicle end to end, start-up included:
+records 1.5–2.8× and 2.4–3.8× a one-speed `rideq sweep` of their vehicle end to end, start-up included:
 benchmarks/bench_calibrate.py).
 """)
 
