@@ -232,9 +232,10 @@ class _Engine:
     def __init__(
         self, lin: LinearSystem, rows: np.ndarray, kinds: Sequence[str], lean: bool = False
     ) -> None:
-        """``lean``: a block that no output row reads gets its eigenvalues alone (its
-        stability), no modal basis — for :func:`output_psd` without its accuracy check,
-        whose outputs it cannot change (its Bauer–Fike bound is then unknown: inf)."""
+        """``lean``: a stable block that no output row reads gets its eigenvalues alone
+        (its stability), no modal basis — for :func:`output_psd` without its accuracy
+        check, whose outputs it cannot change (its Bauer–Fike bound is formed only if
+        :attr:`eig_error` is read)."""
         self.lin = lin
         self.D = rows
         delays = lin.delays()
@@ -252,24 +253,37 @@ class _Engine:
         self.blocks = []
         self.eigenvalues = []
         self.cond = 0.0
-        self.eig_error = 0.0  # Bauer–Fike bound cond(V)·ε·‖A‖ on the eigenvalue errors [rad/s]
+        self._eig_error = 0.0  # Bauer–Fike bound cond(V)·ε·‖A‖ on the eigenvalue errors
+        self._lean: list = []  # stable blocks given their eigenvalues alone (lean)
         for idx in decoupled_blocks(lin):
             sub = np.ix_(idx, idx)
             if lean and not np.any(rows[:, idx]):
                 lam = _eigenvalues(lin.M[sub], lin.C[sub], lin.K[sub])
-                self.eigenvalues.append(lam)
-                self.eig_error = np.inf
-                continue
+                if is_stable(lam):
+                    self.eigenvalues.append(lam)
+                    self._lean.append(sub)
+                    continue
+                # (an unstable block: its basis and error bound as for any other)
             lam, V, W, cond, norm = _eig(lin.M[sub], lin.C[sub], lin.K[sub])
             self.eigenvalues.append(lam)
             self.cond = max(self.cond, cond)
-            self.eig_error = max(self.eig_error, cond * np.finfo(float).eps * norm)
+            self._eig_error = max(self._eig_error, cond * np.finfo(float).eps * norm)
             ks = [i for i in range(len(self.kinds)) if bk[i][idx].any() or bc[i][idx].any()]
             ps = np.flatnonzero(np.any(rows[:, idx] != 0, axis=1))
             self.blocks.append((idx, lam, V, W, ks, ps))
         self.eigenvalues = np.concatenate(self.eigenvalues) if self.eigenvalues else np.zeros(0)
         self._modal = None
         self._stacked: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    @property
+    def eig_error(self) -> float:
+        """Bauer–Fike bound cond(V)·ε·‖A‖ on the eigenvalue errors [rad/s], over every
+        block (those given their eigenvalues alone get their basis here, on demand)."""
+        for sub in self._lean:
+            *_, cond, norm = _eig(self.lin.M[sub], self.lin.C[sub], self.lin.K[sub])
+            self._eig_error = max(self._eig_error, cond * np.finfo(float).eps * norm)
+        self._lean = []
+        return self._eig_error
 
     @property
     def stable(self) -> bool:

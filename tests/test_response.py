@@ -441,3 +441,6 @@ def test_unchecked_psd_of_vertical_outputs_still_decides_the_lateral_blocks_stab
     C[j, j] = -3 * abs(C[j, j])  # a growing lateral mode: no vertical output shows it
     bad = output_psd(dataclasses.replace(lin, C=C), S, f, rows=rows, check=False)
     assert not bad.stable and np.isnan(bad.psd).all()
+    # the growth is far outside the eigenvalue error bound: decided, as when checked
+    ref = output_psd(dataclasses.replace(lin, C=C), S, f, rows=rows)
+    assert bad.accurate and ref.accurate
