@@ -833,7 +833,7 @@ def calibrate(
         kept = [step[0] for step in steps if step and step[0].delta_ic < -threshold]
         base.models = models0
         for c in [base, *cands]:
-            _assess(problem, c, c.models)
+            _assess(problem, c)  # (from the models kept of its fit)
         chosen = kept[-1] if kept else base
         verdict = _verdict(kept, chosen, base, alpha)
         twins = _twins(steps[0] if steps else [], kept)

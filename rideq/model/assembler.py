@@ -419,7 +419,7 @@ class _Prefix:
     __slots__ = ("bodies", "names", "elements", "wheels", "n", "step", "sums", "others", "ok")
 
     @classmethod
-    def lookup(cls, memo, model: Model, st0: _Assembly) -> tuple[_Prefix, int] | None:
+    def lookup(cls, memo, model: Model) -> tuple[_Prefix, int] | None:
         """(kept model, j): the longest kept first part of ``model``'s elements."""
         if memo is None or not memo.get("prefixes"):
             return None
@@ -523,7 +523,7 @@ class _Template:
             pending.clear()
 
         elements = model.elements
-        start, prefix = 0, _Prefix.lookup(memo, model, st0)
+        start, prefix = 0, _Prefix.lookup(memo, model)
         if prefix is not None:  # the partial sums of a shared first part of the elements
             start = prefix[1]
             self.other = prefix[0].restore(start, parts, inputs, n)
@@ -581,11 +581,7 @@ class _Template:
         self.Bc0, self.Bc1 = stack[0, 1], stack[1, 1]
         self.D = np.zeros((len(outs), n))  # output rows, filled on their bodies' DOFs
         for k, (_, (p, d)) in enumerate(outs):
-            if p is not None:
-                body = model.bodies[p.body]
-                i0 = st0.offsets[body.name]
-                block = _body_row(body, p, d)
-                self.D[k, i0 : i0 + block.size] = block
+            st0.fill_row(self.D[k], p, d)
         self.wheel_positions = np.array([model.wheels[i] for i in sorted(model.wheels)])
         self.symmetric = all(el.symmetric for el in model.elements)
         self._st0 = st0
@@ -647,13 +643,18 @@ class _Assembly:
 
     def _row(self, point: Point | None, direction) -> np.ndarray:
         r = np.zeros(self.n)
+        self.fill_row(r, point, direction)
+        return r
+
+    def fill_row(self, out: np.ndarray, point: Point | None, direction) -> None:
+        """Write the row of ``point`` along ``direction`` into the zeroed ``out`` (n,):
+        its body's block (:func:`_body_row`) at the body's DOFs; nothing for ground."""
         if point is None:
-            return r
+            return
         body = self.model.bodies[point.body]
         i0 = self.offsets[body.name]
         block = _body_row(body, point, direction)
-        r[i0 : i0 + block.size] = block
-        return r
+        out[i0 : i0 + block.size] = block
 
     def add_stiffness(self, a: np.ndarray, b: np.ndarray, value: float) -> None:
         if value:
